@@ -1,0 +1,79 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "tachy/app/daemon_options.hpp"
+
+#include <CLI/CLI.hpp>
+#include <charconv>
+#include <map>
+
+#include "tachy/app/version.hpp"
+
+namespace tachy::app {
+
+std::optional<ListenAddress> parse_listen_address(const std::string& text) {
+  std::string host;
+  std::string port_text;
+  if (!text.empty() && text.front() == '[') {
+    const auto close = text.find(']');
+    if (close == std::string::npos || close + 1 >= text.size() || text[close + 1] != ':') return std::nullopt;
+    host = text.substr(1, close - 1);
+    port_text = text.substr(close + 2);
+  } else {
+    const auto colon = text.rfind(':');
+    if (colon == std::string::npos || text.find(':') != colon) return std::nullopt;
+    host = text.substr(0, colon);
+    port_text = text.substr(colon + 1);
+  }
+  if (host.empty() || port_text.empty()) return std::nullopt;
+  unsigned port = 0;
+  const auto [end, ec] = std::from_chars(port_text.data(), port_text.data() + port_text.size(), port);
+  if (ec != std::errc{} || end != port_text.data() + port_text.size() || port > 65535) return std::nullopt;
+  return ListenAddress{host, static_cast<std::uint16_t>(port)};
+}
+
+ParseResult parse_daemon_options(const std::vector<std::string>& args) {
+  DaemonOptions options;
+  CLI::App cli{"tachyd — controller daemon for a robotic total station.\n"
+               "Serves the instrument over JSON-RPC 2.0 (one JSON text per line) on TCP.",
+               "tachyd"};
+  cli.set_version_flag("--version", std::string{kVersion});
+
+  std::string listen = "127.0.0.1:7870";
+  cli.add_option("--listen", listen, "HOST:PORT to accept clients on")->capture_default_str();
+  const std::map<std::string, HalKind> hal_names{{"sim", HalKind::sim}, {"geocom", HalKind::geocom}};
+  cli.add_option("--hal", options.hal, "instrument: sim (simulated) or geocom (Leica serial/TCP)")
+      ->transform(CLI::CheckedTransformer(hal_names, CLI::ignore_case))
+      ->default_str("sim");
+  cli.add_option("--scene", options.scene, "simulated world: a built-in scene name or a mesh file")
+      ->capture_default_str();
+  cli.add_option("--profile", options.profile, "instrument profile: a built-in name or a JSON file")
+      ->capture_default_str();
+  cli.add_option("--seed", options.seed, "seed of the simulator's random draws")->capture_default_str();
+  cli.add_option("--journal", options.journal_dir, "directory of the measurement journal")
+      ->capture_default_str();
+  cli.add_option("--config", options.config_file, "JSON configuration file")->check(CLI::ExistingFile);
+  cli.add_option("--token-file", options.token_file,
+                 "file holding the token clients must present with system.auth")
+      ->check(CLI::ExistingFile);
+
+  // CLI11 wants argv-style input: program name first, then the arguments in
+  // reverse order when given as a vector.
+  std::vector<std::string> reversed(args.rbegin(), args.rend());
+  try {
+    cli.parse(reversed);
+  } catch (const CLI::CallForHelp&) {
+    return ParseExit{0, cli.help()};
+  } catch (const CLI::CallForVersion&) {
+    return ParseExit{0, std::string{kVersion} + "\n"};
+  } catch (const CLI::ParseError& e) {
+    return ParseExit{2, std::string{e.what()} + "\nRun with --help for the options.\n"};
+  }
+  const auto address = parse_listen_address(listen);
+  if (!address) {
+    return ParseExit{2, "--listen: expected HOST:PORT (e.g. 127.0.0.1:7870 or [::1]:7870), got '" +
+                            listen + "'\n"};
+  }
+  options.listen = *address;
+  return options;
+}
+
+}  // namespace tachy::app

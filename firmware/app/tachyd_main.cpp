@@ -1,0 +1,40 @@
+// SPDX-License-Identifier: Apache-2.0
+// tachyd: the controller daemon. One thread, one io_context.
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <csignal>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <fmt/core.h>
+
+#include "tachy/app/daemon_options.hpp"
+#include "tachy/app/log.hpp"
+#include "tachy/app/version.hpp"
+
+int main(int argc, char** argv) {
+  using namespace tachy::app;
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  const auto parsed = parse_daemon_options(args);
+  if (const auto* exit = std::get_if<ParseExit>(&parsed)) {
+    fmt::print(exit->exit_code == 0 ? stdout : stderr, "{}", exit->text);
+    return exit->exit_code;
+  }
+  const auto& options = std::get<DaemonOptions>(parsed);
+
+  boost::asio::io_context io;
+  boost::asio::signal_set signals(io, SIGINT, SIGTERM);
+  signals.async_wait([&](const boost::system::error_code& ec, int signal_number) {
+    if (ec) return;
+    log_info("signal {} received, shutting down", signal_number);
+    io.stop();
+  });
+
+  log_info("tachyd {} starting: hal={} scene={} profile={} seed={} listen={}:{}", kVersion,
+           options.hal == HalKind::sim ? "sim" : "geocom", options.scene, options.profile, options.seed,
+           options.listen.host, options.listen.port);
+  io.run();
+  log_info("stopped");
+  return 0;
+}

@@ -1,0 +1,3 @@
+# SPDX-License-Identifier: Apache-2.0
+# Pure controller logic: no I/O, no sockets, no clocks, no Asio.
+tachy_library(core DEPS tachy::geometry tachy::hal nlohmann_json::nlohmann_json)

@@ -1,0 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
+# The simulated world and instrument.
+tachy_library(sim_hal DEPS tachy::geometry tachy::hal Boost::headers
+              nlohmann_json::nlohmann_json)

@@ -1,0 +1,50 @@
+# SPDX-License-Identifier: Apache-2.0
+# One executable per test file; every doctest case becomes one ctest test.
+# Unit tests mirror the source tree: tests/unit/<folder>/<file>_test.cpp links
+# the library of <folder>.
+include(doctest)
+
+add_library(tachy_test_main OBJECT support/doctest_main.cpp)
+target_link_libraries(tachy_test_main PUBLIC doctest::doctest)
+
+set(tachy_unit_geometry tachy::geometry)
+set(tachy_unit_hal tachy::hal)
+set(tachy_unit_core tachy::core)
+set(tachy_unit_protocol tachy::protocol)
+set(tachy_unit_sim_hal tachy::sim_hal)
+set(tachy_unit_app tachy::app)
+set(tachy_integration tachy::app)
+
+function(tachy_add_test source library)
+  get_filename_component(stem ${source} NAME_WE)
+  get_filename_component(dir ${source} DIRECTORY)
+  get_filename_component(folder ${dir} NAME)
+  set(target ${folder}_${stem})
+  add_executable(${target} ${source})
+  target_link_libraries(${target} PRIVATE tachy_test_main ${library})
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_compile_definitions(${target} PRIVATE
+      TACHY_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  tachy_set_warnings(${target})
+  set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  doctest_discover_tests(${target} TEST_PREFIX "${folder}/${stem}: "
+                         PROPERTIES TIMEOUT 300)
+endfunction()
+
+file(GLOB unit_folders LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*)
+foreach(folder_path ${unit_folders})
+  get_filename_component(folder ${folder_path} NAME)
+  if(NOT DEFINED tachy_unit_${folder})
+    message(FATAL_ERROR "tests/unit/${folder}: no library is mapped to this folder in tests/CMakeLists.txt")
+  endif()
+  file(GLOB sources CONFIGURE_DEPENDS ${folder_path}/*_test.cpp)
+  foreach(source ${sources})
+    tachy_add_test(${source} ${tachy_unit_${folder}})
+  endforeach()
+endforeach()
+
+file(GLOB integration_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*_test.cpp)
+foreach(source ${integration_sources})
+  tachy_add_test(${source} ${tachy_integration})
+endforeach()
+

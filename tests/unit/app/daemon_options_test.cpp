@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "tachy/app/daemon_options.hpp"
+
+#include <doctest/doctest.h>
+
+using namespace tachy::app;
+
+TEST_CASE("defaults: loopback 7870, simulated lab instrument") {
+  const auto parsed = parse_daemon_options({});
+  REQUIRE(std::holds_alternative<DaemonOptions>(parsed));
+  const auto& o = std::get<DaemonOptions>(parsed);
+  CHECK(o.listen.host == "127.0.0.1");
+  CHECK(o.listen.port == 7870);
+  CHECK(o.hal == HalKind::sim);
+  CHECK(o.scene == "lab");
+  CHECK(o.profile == "ms60-like");
+}
+
+TEST_CASE("options are parsed") {
+  const auto parsed =
+      parse_daemon_options({"--listen", "[::1]:9000", "--hal", "geocom", "--seed", "17", "--scene", "planar"});
+  REQUIRE(std::holds_alternative<DaemonOptions>(parsed));
+  const auto& o = std::get<DaemonOptions>(parsed);
+  CHECK(o.listen.host == "::1");
+  CHECK(o.listen.port == 9000);
+  CHECK(o.hal == HalKind::geocom);
+  CHECK(o.seed == 17);
+  CHECK(o.scene == "planar");
+}
+
+TEST_CASE("bad input is a usage error with exit code 2") {
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"--hal", "serial"}, {"--listen", "7870"}, {"--listen", "host:99999"}, {"--seed", "x"},
+           {"--no-such-option"}, {"--config", "/nonexistent/tachy.json"}}) {
+    const auto parsed = parse_daemon_options(args);
+    REQUIRE(std::holds_alternative<ParseExit>(parsed));
+    CHECK(std::get<ParseExit>(parsed).exit_code == 2);
+    CHECK_FALSE(std::get<ParseExit>(parsed).text.empty());
+  }
+}
+
+TEST_CASE("help exits 0 and names the options") {
+  const auto parsed = parse_daemon_options({"--help"});
+  REQUIRE(std::holds_alternative<ParseExit>(parsed));
+  CHECK(std::get<ParseExit>(parsed).exit_code == 0);
+  CHECK(std::get<ParseExit>(parsed).text.find("--listen") != std::string::npos);
+}
+
+TEST_CASE("listen address parsing") {
+  CHECK(parse_listen_address("0.0.0.0:1")->port == 1);
+  CHECK_FALSE(parse_listen_address(":7870"));
+  CHECK_FALSE(parse_listen_address("[::1]7870"));
+  CHECK_FALSE(parse_listen_address("::1:7870"));
+  CHECK_FALSE(parse_listen_address("host:"));
+  CHECK_FALSE(parse_listen_address("host:-1"));
+}
