@@ -22,6 +22,7 @@ include(TachyDependencies)
 include(TachyLibrary)
 
 add_subdirectory(firmware/geometry)
+add_subdirectory(firmware/mesh_io)
 add_subdirectory(hal)
 add_subdirectory(sim_hal)
 add_subdirectory(firmware/core)

@@ -37,3 +37,7 @@ endif()
 if(TACHY_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
+
+# Header-only single-file libraries, located by their header.
+find_path(TACHY_TINYOBJLOADER_INCLUDE_DIR tiny_obj_loader.h REQUIRED)  # libtinyobjloader-dev
+find_path(TACHY_STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)  # libstb-dev

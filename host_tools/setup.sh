@@ -16,6 +16,8 @@ packages=(
   libcli11-dev                   # command lines of tachyd, tachyctl, tachy-lab
   libbenchmark-dev               # Google Benchmark programs (the bench preset)
   doctest-dev                    # unit and integration tests
+  libtinyobjloader-dev           # OBJ parser (used header-only)
+  libstb-dev                     # PNG writer for camera images (used header-only)
   netcat-openbsd                 # the README's terminal-scripting example
 )
 if [[ "${1:-}" == "--cross" ]]; then

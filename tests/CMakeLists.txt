@@ -12,6 +12,7 @@ set(tachy_unit_hal tachy::hal)
 set(tachy_unit_core tachy::core)
 set(tachy_unit_protocol tachy::protocol)
 set(tachy_unit_sim_hal tachy::sim_hal)
+set(tachy_unit_mesh_io tachy::mesh_io)
 set(tachy_unit_app tachy::app)
 set(tachy_integration tachy::app)
 
