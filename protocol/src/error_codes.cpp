@@ -12,6 +12,9 @@ constexpr std::array kAppErrors{
                  "this connection does not hold control (control.acquire first)"},
     AppErrorInfo{AppError::unauthorized, "unauthorized", "system.auth with a valid token first"},
     AppErrorInfo{AppError::line_too_long, "line_too_long", "the request line exceeds the limit"},
+    AppErrorInfo{AppError::too_many_clients, "too_many_clients", "the connection limit is reached"},
+    AppErrorInfo{AppError::too_many_requests, "too_many_requests",
+                 "too many requests are in flight on this connection"},
     AppErrorInfo{AppError::no_target, "no_target", "the EDM got no usable return"},
     AppErrorInfo{AppError::instrument_timeout, "instrument_timeout",
                  "the instrument did not answer within the deadline"},
@@ -24,6 +27,8 @@ constexpr std::array kAppErrors{
     AppErrorInfo{AppError::decode_error, "decode_error", "an instrument reply could not be decoded"},
     AppErrorInfo{AppError::not_found, "not_found", "no such job, record or object"},
     AppErrorInfo{AppError::not_ready, "not_ready", "a prerequisite is missing (e.g. no CAD model loaded)"},
+    AppErrorInfo{AppError::journal_error, "journal_error",
+                 "the measurement could not be written to the journal, so it is not reported"},
 };
 
 }  // namespace
@@ -34,7 +39,8 @@ const AppErrorInfo& info(AppError error) {
   for (const auto& entry : kAppErrors) {
     if (entry.error == error) return entry;
   }
-  return kAppErrors[11];  // instrument_fault: unreachable for valid enumerators
+  // Only a value cast from an integer outside the enumeration gets here.
+  return info(AppError::instrument_fault);
 }
 
 std::optional<AppError> app_error_from_code(std::string_view code) {

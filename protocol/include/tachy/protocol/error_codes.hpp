@@ -24,6 +24,8 @@ enum class AppError : int {
   not_controller = -32002,
   unauthorized = -32003,
   line_too_long = -32004,
+  too_many_clients = -32005,
+  too_many_requests = -32006,
   no_target = -32010,
   instrument_timeout = -32011,
   link_down = -32012,
@@ -35,6 +37,7 @@ enum class AppError : int {
   decode_error = -32018,
   not_found = -32020,
   not_ready = -32021,
+  journal_error = -32022,
 };
 
 struct AppErrorInfo {

@@ -1,0 +1,281 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "tachy/protocol/json_rpc.hpp"
+
+#include <fmt/format.h>
+
+#include <stdexcept>
+#include <utility>
+
+namespace tachy::protocol {
+namespace {
+
+using nlohmann::json;
+
+/// Parser messages echo the offending token, which may be a long string; a
+/// message stays one readable line.
+constexpr std::size_t kMaxDetailBytes = 200;
+
+constexpr std::string_view kVersion = "2.0";
+
+/// A short, quoted rendering of a JSON value for messages.
+std::string quoted(const json& value) {
+  constexpr std::size_t kMaxQuotedBytes = 64;
+  if (value.is_string()) return serialise(json(truncate_utf8(value.get_ref<const std::string&>(), kMaxQuotedBytes)));
+  return truncate_utf8(serialise(value), kMaxQuotedBytes);
+}
+
+/// Checks what nlohmann's parser does not: nesting depth, so that no deep
+/// structure is ever built, and NUL bytes, which its lexer treats as end of
+/// input (so "{}\0garbage" would otherwise be accepted). String contents are
+/// skipped, escapes included, so brackets inside strings do not count.
+std::optional<std::string> prescan(std::string_view text, std::size_t max_depth) {
+  std::size_t depth = 0;
+  bool in_string = false;
+  bool escaped = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\0') return fmt::format("NUL byte at byte {}", i + 1);
+    if (in_string) {
+      if (escaped) {
+        escaped = false;
+      } else if (c == '\\') {
+        escaped = true;
+      } else if (c == '"') {
+        in_string = false;
+      }
+      continue;
+    }
+    switch (c) {
+      case '"':
+        in_string = true;
+        break;
+      case '[':
+      case '{':
+        if (++depth > max_depth) {
+          return fmt::format("nesting depth exceeds the limit of {} at byte {}", max_depth, i + 1);
+        }
+        break;
+      case ']':
+      case '}':
+        // Unbalanced closers are the parser's to report.
+        if (depth > 0) --depth;
+        break;
+      default:
+        break;
+    }
+  }
+  return std::nullopt;
+}
+
+/// nlohmann's what() starts with "[json.exception.parse_error.101] "; the
+/// client needs only the description.
+std::string parser_detail(const json::exception& error) {
+  std::string_view what = error.what();
+  const std::size_t prefix_end = what.find("] ");
+  if (prefix_end != std::string_view::npos) what.remove_prefix(prefix_end + 2);
+  return truncate_utf8(what, kMaxDetailBytes);
+}
+
+Rejection reject(const json& id, RpcError error, std::string_view message) {
+  return Rejection{make_error(id, error, message)};
+}
+
+Rejection parse_failure(std::string_view detail) {
+  return reject(nullptr, RpcError::parse_error, fmt::format("parse error: {}", detail));
+}
+
+/// The parser never yields a non-finite number (overflow is an error, NaN
+/// no literal), so every number is a valid id.
+bool is_valid_id(const json& id) { return id.is_string() || id.is_number() || id.is_null(); }
+
+/// The id to put on an invalid-request error: the request's own when it can
+/// be made out (so a client can match the error), else null (§5).
+json echo_id(const json& object) {
+  if (!object.is_object()) return nullptr;
+  const auto it = object.find("id");
+  if (it == object.end() || !is_valid_id(*it)) return nullptr;
+  return *it;
+}
+
+/// Moves method, params and id out of `value` once it is known to be valid.
+Incoming validate_request(json& value) {
+  if (!value.is_object()) {
+    return reject(nullptr, RpcError::invalid_request,
+                  fmt::format("invalid request: expected a request object, got {}", value.type_name()));
+  }
+  const json id = echo_id(value);
+  const auto invalid = [&id](std::string message) {
+    return reject(id, RpcError::invalid_request, fmt::format("invalid request: {}", message));
+  };
+
+  for (const auto& [key, member] : value.items()) {
+    if (key != "jsonrpc" && key != "method" && key != "params" && key != "id") {
+      return invalid(fmt::format("unknown member {}", quoted(json(key))));
+    }
+  }
+
+  const auto version = value.find("jsonrpc");
+  if (version == value.end()) return invalid("missing \"jsonrpc\": \"2.0\"");
+  if (!version->is_string() || version->get_ref<const std::string&>() != kVersion) {
+    return invalid(fmt::format("\"jsonrpc\" must be \"2.0\", got {}", quoted(*version)));
+  }
+
+  const auto method = value.find("method");
+  if (method == value.end()) return invalid("missing \"method\"");
+  if (!method->is_string()) {
+    return invalid(fmt::format("\"method\" must be a string, got {}", method->type_name()));
+  }
+
+  const auto id_member = value.find("id");
+  if (id_member != value.end() && !is_valid_id(*id_member)) {
+    return invalid(fmt::format("\"id\" must be a string, number or null, got {}", id_member->type_name()));
+  }
+  const auto params = value.find("params");
+  if (params != value.end() && !params->is_object() && !params->is_array()) {
+    return invalid(fmt::format("\"params\" must be an object or array, got {}", params->type_name()));
+  }
+
+  Request request;
+  request.method = std::move(method->get_ref<std::string&>());
+  if (id_member != value.end()) request.id = std::move(*id_member);
+  if (params != value.end()) request.params = std::move(*params);
+  return request;
+}
+
+json error_data(std::string_view code, json details) {
+  if (details.is_null()) return json{{"code", code}};
+  if (!details.is_object()) return json{{"code", code}, {"detail", std::move(details)}};
+  details["code"] = code;
+  return details;
+}
+
+}  // namespace
+
+ParsedLine parse_line(std::string_view line, const ParseLimits& limits) {
+  ParsedLine parsed;
+  if (const auto problem = prescan(line, limits.max_depth)) {
+    parsed.items.emplace_back(parse_failure(*problem));
+    return parsed;
+  }
+
+  json document;
+  try {
+    document = json::parse(line.begin(), line.end());
+  } catch (const json::exception& error) {
+    // parse_error (syntax, UTF-8) and out_of_range 406 (number overflow) alike.
+    parsed.items.emplace_back(parse_failure(parser_detail(error)));
+    return parsed;
+  }
+
+  if (!document.is_array()) {
+    parsed.items.push_back(validate_request(document));
+    return parsed;
+  }
+  if (document.empty()) {
+    parsed.items.emplace_back(reject(nullptr, RpcError::invalid_request, "invalid request: empty batch"));
+    return parsed;
+  }
+  if (document.size() > limits.max_batch_size) {
+    parsed.items.emplace_back(reject(nullptr, RpcError::invalid_request,
+                                     fmt::format("invalid request: batch of {} members exceeds the limit of {}",
+                                                 document.size(), limits.max_batch_size)));
+    return parsed;
+  }
+  parsed.batch = true;
+  parsed.items.reserve(document.size());
+  for (json& member : document) parsed.items.push_back(validate_request(member));
+  return parsed;
+}
+
+RpcFailure RpcFailure::rpc(RpcError error, std::string message, json details) {
+  return RpcFailure{static_cast<int>(error), std::move(message),
+                    error_data(rpc_error_code(error), std::move(details))};
+}
+
+RpcFailure RpcFailure::app(AppError error, std::string message, json details) {
+  const AppErrorInfo& entry = info(error);
+  if (message.empty()) message = std::string{entry.description};
+  return RpcFailure{static_cast<int>(error), std::move(message), error_data(entry.code, std::move(details))};
+}
+
+std::string_view rpc_error_code(RpcError error) noexcept {
+  switch (error) {
+    case RpcError::parse_error:
+      return "parse_error";
+    case RpcError::invalid_request:
+      return "invalid_request";
+    case RpcError::method_not_found:
+      return "method_not_found";
+    case RpcError::invalid_params:
+      return "invalid_params";
+    case RpcError::internal_error:
+      return "internal_error";
+  }
+  return "internal_error";
+}
+
+json make_result(const json& id, json result) {
+  return json{{"jsonrpc", kVersion}, {"result", std::move(result)}, {"id", id}};
+}
+
+json make_error(const json& id, RpcError error, std::string_view message, json data) {
+  return make_error(id, RpcFailure::rpc(error, std::string{message}, std::move(data)));
+}
+
+json make_error(const json& id, AppError error, std::string_view message, json data) {
+  return make_error(id, RpcFailure::app(error, std::string{message}, std::move(data)));
+}
+
+json make_error(const json& id, const RpcFailure& failure) {
+  json error{{"code", failure.code}, {"message", failure.message}};
+  if (!failure.data.is_null() && !failure.data.empty()) error["data"] = failure.data;
+  return json{{"jsonrpc", kVersion}, {"error", std::move(error)}, {"id", id}};
+}
+
+json make_response(const json& id, const Outcome& outcome) {
+  if (const auto* failure = std::get_if<RpcFailure>(&outcome)) return make_error(id, *failure);
+  return make_result(id, std::get<json>(outcome));
+}
+
+json make_notification(std::string_view method, json params) {
+  if (method.empty()) throw std::invalid_argument("make_notification: method must not be empty");
+  json message{{"jsonrpc", kVersion}, {"method", method}};
+  if (params.is_null()) return message;
+  if (!params.is_object() && !params.is_array()) {
+    throw std::invalid_argument(
+        fmt::format("make_notification: params of {} must be an object or array, got {}", method, params.type_name()));
+  }
+  message["params"] = std::move(params);
+  return message;
+}
+
+json make_line_too_long(std::size_t max_line_bytes, std::uint64_t discarded_bytes) {
+  return make_error(nullptr, AppError::line_too_long,
+                    fmt::format("request line of {} bytes exceeds the limit of {} bytes and was discarded",
+                                discarded_bytes, max_line_bytes),
+                    json{{"max_line_bytes", max_line_bytes}, {"discarded_bytes", discarded_bytes}});
+}
+
+std::optional<json> assemble_reply(bool batch, std::vector<json> responses) {
+  if (responses.empty()) return std::nullopt;
+  if (batch) return json(std::move(responses));
+  if (responses.size() > 1) {
+    throw std::invalid_argument(
+        fmt::format("assemble_reply: {} responses for a line that was not a batch", responses.size()));
+  }
+  return std::move(responses.front());
+}
+
+std::string truncate_utf8(std::string_view text, std::size_t max_bytes) {
+  if (text.size() <= max_bytes) return std::string{text};
+  // text[max_bytes] exists; step back while it continues a character.
+  std::size_t end = max_bytes;
+  while (end > 0 && (static_cast<unsigned char>(text[end]) & 0xC0U) == 0x80U) --end;
+  return fmt::format("{}…", text.substr(0, end));
+}
+
+std::string serialise(const json& message) {
+  return message.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+}  // namespace tachy::protocol
