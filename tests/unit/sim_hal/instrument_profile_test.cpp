@@ -1,0 +1,185 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "tachy/sim/instrument_profile.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "tachy/geometry/angles.hpp"
+
+using namespace tachy;
+using namespace tachy::sim;
+
+namespace {
+
+// The message of the ProfileError that reading `text` throws ("" if none).
+std::string error_of(const std::string& text) {
+  try {
+    (void)profile_from_json_string(text);
+  } catch (const ProfileError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool contains(const std::string& haystack, const std::string& needle) {
+  return haystack.find(needle) != std::string::npos;
+}
+
+}  // namespace
+
+TEST_CASE("ms60-like profile has the datasheet values") {
+  const auto p = builtin_profile("ms60-like");
+  CHECK(p.angles.sensor_sigma_rad == doctest::Approx(geometry::rad_from_arcsec(1.0)));
+  CHECK(p.edm.u1_m == doctest::Approx(2e-3));
+  CHECK(p.edm.u2_ppm == doctest::Approx(2.0));
+  CHECK(p.servo.hz.max_speed_rad_s == doctest::Approx(geometry::rad_from_deg(180.0)));
+  CHECK(p.edm.standard.time_s == doctest::Approx(1.5));
+  CHECK(p.edm.tracking.time_s == doctest::Approx(0.4));
+  CHECK(p.edm.beam.rays_per_shot >= 64);
+  // Footprint 8 mm × 20 mm at 50 m.
+  const auto& b = p.edm.beam;
+  CHECK(b.exit_diameter_h_m + 2.0 * 50.0 * std::tan(b.divergence_h_rad / 2) == doctest::Approx(8e-3));
+  CHECK(b.exit_diameter_v_m + 2.0 * 50.0 * std::tan(b.divergence_v_rad / 2) == doctest::Approx(20e-3));
+  // A 90 % white wall is detected out to the 2000 m of Table 1.1.
+  CHECK(0.9 / (2000.0 * 2000.0) >= p.edm.min_return_energy * (1 - 1e-12));
+  CHECK(p.camera.enabled);
+  CHECK(p.kinematics.kind == KinematicsKind::spherical);
+}
+
+TEST_CASE("thesis-mcs profile has the settings of Tables 5.2 and 6.2") {
+  const auto p = builtin_profile("thesis-mcs");
+  CHECK(p.edm.u1_m == doctest::Approx(0.75e-3));
+  CHECK(p.edm.u2_ppm == doctest::Approx(10.0));
+  CHECK(p.angles.sensor_sigma_rad == doctest::Approx(5.0 / 3600.0 * 2.0 * geometry::kPi / 360.0));
+  CHECK(p.angles.actuator_sigma_rad == 0.0);
+}
+
+TEST_CASE("ideal profile is noise free with a single ray") {
+  const auto p = builtin_profile("ideal");
+  CHECK(p.angles.sensor_sigma_rad == 0.0);
+  CHECK(p.angles.actuator_sigma_rad == 0.0);
+  CHECK(p.edm.u1_m == 0.0);
+  CHECK(p.edm.u2_ppm == 0.0);
+  CHECK(p.edm.beam.rays_per_shot == 1);
+}
+
+TEST_CASE("exemplary-dh profile carries the non-ideal DH chain") {
+  const auto p = builtin_profile("exemplary-dh");
+  REQUIRE(p.kinematics.kind == KinematicsKind::dh);
+  REQUIRE(p.kinematics.dh.has_value());
+  CHECK(p.kinematics.dh->links()[1].a_m == doctest::Approx(-0.1117e-3));
+}
+
+TEST_CASE("unknown built-in names list the known ones") {
+  try {
+    (void)builtin_profile("ms61");
+    FAIL("expected ProfileError");
+  } catch (const ProfileError& e) {
+    CHECK(contains(e.what(), "ms61"));
+    CHECK(contains(e.what(), "thesis-mcs"));
+  }
+}
+
+TEST_CASE("every built-in profile survives a JSON round trip") {
+  for (const auto& name : builtin_profile_names()) {
+    CAPTURE(name);
+    const auto p = builtin_profile(name);
+    const nlohmann::json once = profile_to_json(p);
+    const auto back = profile_from_json(once);
+    const nlohmann::json twice = profile_to_json(back);
+    if (p.kinematics.kind == KinematicsKind::spherical) {
+      CHECK(once == twice);
+    } else {
+      // Euler angles through a rotation matrix and back: equal to rounding.
+      const auto& a = *p.kinematics.dh;
+      const auto& b = *back.kinematics.dh;
+      CHECK((a.T_frame3_edm().matrix() - b.T_frame3_edm().matrix()).cwiseAbs().maxCoeff() < 1e-12);
+      CHECK((a.T_base_frame1().matrix() - b.T_base_frame1().matrix()).cwiseAbs().maxCoeff() < 1e-12);
+      CHECK(once["edm"] == twice["edm"]);
+    }
+  }
+}
+
+TEST_CASE("a profile names only what it changes") {
+  const auto p = profile_from_json_string(R"({"name": "mine", "base": "thesis-mcs", "edm": {"u1_m": 0.001}})");
+  CHECK(p.name == "mine");
+  CHECK(p.edm.u1_m == doctest::Approx(1e-3));
+  CHECK(p.edm.u2_ppm == doctest::Approx(10.0));  // from the base
+  const auto defaults = profile_from_json_string("{}");
+  CHECK(defaults.name == "ms60-like");
+  CHECK(defaults.edm.u1_m == doctest::Approx(2e-3));
+}
+
+TEST_CASE("angles are accepted in arc seconds when so named") {
+  const auto p = profile_from_json_string(R"({"angles": {"sensor_sigma_arcsec": 3, "actuator_sigma_rad": 1e-5}})");
+  CHECK(p.angles.sensor_sigma_rad == doctest::Approx(geometry::rad_from_arcsec(3.0)));
+  CHECK(p.angles.actuator_sigma_rad == doctest::Approx(1e-5));
+  CHECK(contains(error_of(R"({"angles": {"sensor_sigma_arcsec": 3, "sensor_sigma_rad": 1e-5}})"), "not both"));
+}
+
+TEST_CASE("errors name the offending field") {
+  CHECK(contains(error_of(R"({"edm": {"u1": 0.002}})"), "'edm.u1': unknown field"));
+  CHECK(contains(error_of(R"({"colour": "red"})"), "'colour': unknown field"));
+  CHECK(contains(error_of(R"({"edm": {"beam": {"rays_per_shot": 0}}})"), "'edm.beam.rays_per_shot'"));
+  CHECK(contains(error_of(R"({"edm": {"beam": {"rays_per_shot": 2.5}}})"), "must be an integer"));
+  CHECK(contains(error_of(R"({"edm": {"u2_ppm": -1}})"), "'edm.u2_ppm': must be >= 0"));
+  CHECK(contains(error_of(R"({"edm": {"u1_m": "2 mm"}})"), "'edm.u1_m': must be a number"));
+  CHECK(contains(error_of(R"({"servo": {"hz": {"max_speed_rad_s": 0}}})"), "'servo.hz.max_speed_rad_s': must be > 0"));
+  CHECK(contains(error_of(R"({"edm": {"modes": {"fast": {"shots": 1000}}}})"), "'edm.modes.fast.shots'"));
+  CHECK(contains(error_of(R"({"edm": {"modes": {"slow": {}}}})"), "'edm.modes.slow': unknown field"));
+  CHECK(contains(error_of(R"({"edm": {"min_range_m": 5, "max_range_m": 2}})"), "'edm.min_range_m'"));
+  CHECK(contains(error_of(R"({"edm": {"distance_model": "median"}})"), "'edm.distance_model'"));
+  CHECK(contains(error_of(R"({"camera": {"ambient": 2}})"), "'camera.ambient': must be in [0, 1]"));
+  CHECK(contains(error_of(R"({"kinematics": {"model": "scara"}})"), "'kinematics.model'"));
+  CHECK(contains(error_of(R"({"kinematics": {"model": "dh", "links": []}})"), "'kinematics.links'"));
+  CHECK(contains(error_of(R"({"base": "nope"})"), "unknown built-in profile 'nope'"));
+  CHECK(contains(error_of("[1, 2]"), "must be a JSON object"));
+  CHECK(contains(error_of("{"), "not valid JSON"));
+}
+
+TEST_CASE("an explicit DH chain is read from JSON") {
+  const auto p = profile_from_json_string(R"({"kinematics": {
+      "model": "dh",
+      "links": [{"gamma_offset_rad": -1.5707963267948966, "alpha_rad": 1.5707963267948966}, {"d_m": 0.001}],
+      "base": {"alpha_rad": 3.141592653589793},
+      "edm_tool": {"alpha_rad": -1.5707963267948966, "beta_rad": 1.5707963267948966, "gamma_rad": 3.141592653589793},
+      "camera_tool": {"alpha_rad": -1.5707963267948966, "beta_rad": 1.5707963267948966, "gamma_rad": 3.141592653589793,
+                      "t_m": [0.0, 0.0, 0.01]}}})");
+  REQUIRE(p.kinematics.dh.has_value());
+  CHECK(p.kinematics.dh->links()[1].d_m == doctest::Approx(1e-3));
+  CHECK(p.kinematics.dh->T_frame3_cam().translation().z() == doctest::Approx(0.01));
+  CHECK(contains(error_of(R"({"kinematics": {"model": "dh", "links": [{}, {}], "base": {}, "edm_tool": {},
+      "camera_tool": {"t_m": [1, 2]}}})"), "'kinematics.camera_tool.t_m'"));
+}
+
+TEST_CASE("profiles load from files and resolve by name or path") {
+  const auto path = std::filesystem::temp_directory_path() / "tachy_profile_test_profile.json";
+  {
+    std::ofstream out(path);
+    out << R"({"base": "ideal", "serial": "X-42"})";
+  }
+  const auto p = resolve_profile(path.string());
+  CHECK(p.serial == "X-42");
+  CHECK(p.edm.beam.rays_per_shot == 1);
+  CHECK(resolve_profile("thesis-mcs").name == "thesis-mcs");
+  {
+    std::ofstream out(path);
+    out << R"({"edm": {"rays": 5}})";
+  }
+  try {
+    (void)load_profile_file(path.string());
+    FAIL("expected ProfileError");
+  } catch (const ProfileError& e) {
+    CHECK(contains(e.what(), path.string()));
+    CHECK(contains(e.what(), "'edm.rays'"));
+  }
+  std::filesystem::remove(path);
+  CHECK_THROWS_AS((void)resolve_profile(path.string()), ProfileError);
+  CHECK_THROWS_AS((void)load_profile_file(path.string()), ProfileError);
+}
