@@ -27,6 +27,7 @@ add_subdirectory(hal)
 add_subdirectory(sim_hal)
 add_subdirectory(firmware/core)
 add_subdirectory(protocol)
+add_subdirectory(protocol/client)
 add_subdirectory(firmware/app)
 add_subdirectory(host_tools)
 

@@ -2,7 +2,7 @@
 # Programs for the host beside the instrument.
 
 add_executable(tachyctl tachyctl/main.cpp)
-target_link_libraries(tachyctl PRIVATE tachy::protocol CLI11::CLI11 tachy::fmt)
+target_link_libraries(tachyctl PRIVATE tachy::protocol_client CLI11::CLI11 tachy::fmt)
 tachy_set_warnings(tachyctl)
 
 add_executable(tachy-lab tachy_lab/main.cpp)

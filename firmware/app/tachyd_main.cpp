@@ -4,11 +4,13 @@
 #include <boost/asio/signal_set.hpp>
 #include <csignal>
 #include <cstdio>
+#include <exception>
 #include <string>
 #include <vector>
 
 #include <fmt/core.h>
 
+#include "tachy/app/daemon.hpp"
 #include "tachy/app/daemon_options.hpp"
 #include "tachy/app/log.hpp"
 #include "tachy/app/version.hpp"
@@ -24,16 +26,30 @@ int main(int argc, char** argv) {
   const auto& options = std::get<DaemonOptions>(parsed);
 
   boost::asio::io_context io;
+  auto created = Daemon::create(io, options);
+  if (auto* error = std::get_if<std::string>(&created)) {
+    log_error("{}", *error);
+    return 1;
+  }
+  auto& daemon = *std::get<std::unique_ptr<Daemon>>(created);
+  try {
+    daemon.start();
+  } catch (const std::exception& error) {
+    log_error("cannot listen on {}:{}: {}", options.listen.host, options.listen.port, error.what());
+    return 1;
+  }
+
   boost::asio::signal_set signals(io, SIGINT, SIGTERM);
   signals.async_wait([&](const boost::system::error_code& ec, int signal_number) {
     if (ec) return;
     log_info("signal {} received, shutting down", signal_number);
+    daemon.stop();
     io.stop();
   });
 
-  log_info("tachyd {} starting: hal={} scene={} profile={} seed={} listen={}:{}", kVersion,
-           options.hal == HalKind::sim ? "sim" : "geocom", options.scene, options.profile, options.seed,
-           options.listen.host, options.listen.port);
+  log_info("tachyd {} listening on {}:{} (hal={} scene={} profile={} seed={} journal={})", kVersion,
+           options.listen.host, daemon.port(), options.hal == HalKind::sim ? "sim" : "geocom", options.scene,
+           options.profile, options.seed, daemon.journal().path().string());
   io.run();
   log_info("stopped");
   return 0;

@@ -50,7 +50,8 @@ nlohmann::json to_json(const MethodInfo& info) {
   return nlohmann::json{{"name", info.name},
                         {"description", info.description},
                         {"requires_control", info.requires_control},
-                        {"requires_auth", info.requires_auth}};
+                        {"requires_auth", info.requires_auth},
+                        {"immediate", info.immediate}};
 }
 
 RpcFailure method_not_found(std::string_view name) {

@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <charconv>
+#include <cmath>
 #include <map>
 
 #include "tachy/app/version.hpp"
@@ -30,6 +31,25 @@ std::optional<ListenAddress> parse_listen_address(const std::string& text) {
   return ListenAddress{host, static_cast<std::uint16_t>(port)};
 }
 
+std::optional<StationOption> parse_station(const std::string& text) {
+  std::vector<double> values;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const auto comma = text.find(',', start);
+    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    double value = 0.0;
+    const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), value);
+    if (item.empty() || ec != std::errc{} || end != item.data() + item.size() || !std::isfinite(value)) {
+      return std::nullopt;
+    }
+    values.push_back(value);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  if (values.size() != 3 && values.size() != 4) return std::nullopt;
+  return StationOption{values[0], values[1], values[2], values.size() == 4 ? values[3] : 0.0};
+}
+
 ParseResult parse_daemon_options(const std::vector<std::string>& args) {
   DaemonOptions options;
   CLI::App cli{"tachyd — controller daemon for a robotic total station.\n"
@@ -49,6 +69,16 @@ ParseResult parse_daemon_options(const std::vector<std::string>& args) {
       ->capture_default_str();
   cli.add_option("--seed", options.seed, "seed of the simulator's random draws")->capture_default_str();
   cli.add_option("--journal", options.journal_dir, "directory of the measurement journal")
+      ->capture_default_str();
+  cli.add_option("--station-name", options.station_name,
+                 "station name; the journal is <journal>/<name>.jsonl ([A-Za-z0-9_.-], ≤ 64)")
+      ->capture_default_str();
+  std::string station;
+  cli.add_option("--station", station,
+                 "simulator: instrument position x,y,z [m] and heading [rad] in the scene (default: the scene's)");
+  cli.add_option("--time-scale", options.time_scale,
+                 "simulator pacing: 0 = instant (virtual time), 1 = real time, 10 = ten times faster")
+      ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
   cli.add_option("--config", options.config_file, "JSON configuration file")->check(CLI::ExistingFile);
   cli.add_option("--token-file", options.token_file,
@@ -73,6 +103,12 @@ ParseResult parse_daemon_options(const std::vector<std::string>& args) {
                             listen + "'\n"};
   }
   options.listen = *address;
+  if (!station.empty()) {
+    options.station = parse_station(station);
+    if (!options.station) {
+      return ParseExit{2, "--station: expected x,y,z or x,y,z,heading_rad (metres, radians), got '" + station + "'\n"};
+    }
+  }
   return options;
 }
 

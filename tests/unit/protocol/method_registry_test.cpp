@@ -71,7 +71,8 @@ TEST_CASE("describe lists every method sorted by name for system.methods") {
   CHECK(methods[0] == json{{"name", "instrument.laser"},
                            {"description", "switches the laser"},
                            {"requires_control", true},
-                           {"requires_auth", true}});
+                           {"requires_auth", true},
+                           {"immediate", false}});
   CHECK(methods[1]["name"] == "system.echo");
   CHECK(methods[2]["name"] == "system.fail");
   CHECK(methods[2]["requires_auth"] == false);

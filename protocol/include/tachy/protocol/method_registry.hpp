@@ -34,6 +34,10 @@ struct MethodInfo {
   /// The caller must have authenticated (system.auth) when the daemon
   /// demands authentication; false only for methods such as system.auth.
   bool requires_auth = true;
+  /// Runs as soon as it arrives instead of in order behind the connection's
+  /// earlier requests: for stop and cancel (which must pre-empt) and for
+  /// queries that never wait for the instrument.
+  bool immediate = false;
 };
 
 /// Why `info` cannot be registered, or nullopt when it can.

@@ -18,13 +18,24 @@ struct ListenAddress {
   std::uint16_t port = 7870;
 };
 
+/// Where the simulated instrument stands in its scene (--station x,y,z[,heading]).
+struct StationOption {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double z_m = 0.0;
+  double heading_rad = 0.0;  ///< world azimuth of Hz = 0, clockwise from +y
+};
+
 struct DaemonOptions {
   ListenAddress listen;
   HalKind hal = HalKind::sim;
   std::string scene = "lab";          ///< built-in scene name or a mesh file
   std::string profile = "ms60-like";  ///< built-in profile name or a JSON file
   std::uint64_t seed = 1;
+  std::optional<StationOption> station;  ///< unset: the scene's default station
+  double time_scale = 0.0;            ///< simulator pacing: 0 instant, 1 real time
   std::string journal_dir = "tachy-journal";
+  std::string station_name = "station";  ///< names the journal file <journal>/<name>.jsonl
   std::optional<std::string> config_file;
   std::optional<std::string> token_file;
 };
@@ -38,6 +49,9 @@ struct ParseExit {
 using ParseResult = std::variant<DaemonOptions, ParseExit>;
 
 ParseResult parse_daemon_options(const std::vector<std::string>& args);
+
+/// Parses "x,y,z" or "x,y,z,heading_rad".
+std::optional<StationOption> parse_station(const std::string& text);
 
 /// Parses "HOST:PORT" (IPv6 hosts in brackets: "[::1]:7870").
 std::optional<ListenAddress> parse_listen_address(const std::string& text);

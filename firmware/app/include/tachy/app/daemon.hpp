@@ -1,0 +1,60 @@
+// SPDX-License-Identifier: Apache-2.0
+// tachyd assembled: the instrument chosen by the options, the journal, the
+// controller, the protocol server and its methods, on one io_context. Used by
+// main() and, in-process, by the integration tests.
+#pragma once
+
+#include <boost/asio/io_context.hpp>
+#include <memory>
+#include <string>
+#include <variant>
+
+#include "tachy/app/controller.hpp"
+#include "tachy/app/daemon_options.hpp"
+#include "tachy/app/event_bus.hpp"
+#include "tachy/app/journal_file.hpp"
+#include "tachy/app/methods.hpp"
+#include "tachy/app/server.hpp"
+#include "tachy/hal/instrument.hpp"
+
+namespace tachy::sim {
+class SimInstrument;
+}
+
+namespace tachy::app {
+
+class Daemon {
+ public:
+  /// Builds everything; an error message when the options cannot be served
+  /// (unknown scene or profile, unusable journal directory, a non-loopback
+  /// address without a token, …). Nothing is listening yet.
+  static std::variant<std::unique_ptr<Daemon>, std::string> create(boost::asio::io_context& io,
+                                                                    const DaemonOptions& options);
+  ~Daemon();
+
+  /// Binds the listening socket and starts accepting; throws on bind errors.
+  void start();
+  /// Stops accepting, closes every connection and cancels the angles stream.
+  void stop();
+
+  std::uint16_t port() const { return server_->port(); }
+  Controller& controller() { return *controller_; }
+  Server& server() { return *server_; }
+  JournalFile& journal() { return *journal_; }
+  sim::SimInstrument* simulator() { return sim_; }
+
+ private:
+  Daemon() = default;
+  void update_angles_rate();
+
+  boost::asio::any_io_executor executor_;
+  std::unique_ptr<hal::Instrument> instrument_;
+  sim::SimInstrument* sim_ = nullptr;
+  std::unique_ptr<JournalFile> journal_;
+  std::unique_ptr<EventBus> events_;
+  std::unique_ptr<Controller> controller_;
+  std::unique_ptr<Server> server_;
+  std::unique_ptr<Services> services_;
+};
+
+}  // namespace tachy::app

@@ -1,0 +1,37 @@
+// SPDX-License-Identifier: Apache-2.0
+// The protocol's methods, registered family by family (PROTOCOL.md documents
+// each). Handlers read their params with protocol::ParamReader, so a wrong
+// or unknown param answers invalid params naming the field.
+#pragma once
+
+#include <string>
+
+#include "tachy/app/controller.hpp"
+#include "tachy/app/journal_file.hpp"
+#include "tachy/app/server.hpp"
+
+namespace tachy::sim {
+class SimInstrument;
+}
+
+namespace tachy::app {
+
+/// What the handlers work on. `sim` is set only on the simulated instrument
+/// (the sim.* methods exist only then).
+struct Services {
+  Controller& controller;
+  Server& server;
+  JournalFile& journal;
+  sim::SimInstrument* sim = nullptr;
+  /// Recomputes the angles stream rate from every session's subscription.
+  std::function<void()> update_angles_rate;
+};
+
+void register_system_methods(MethodTable& methods, Services& services);
+void register_instrument_methods(MethodTable& methods, Services& services);
+void register_control_and_event_methods(MethodTable& methods, Services& services);
+void register_job_methods(MethodTable& methods, Services& services);
+void register_journal_methods(MethodTable& methods, Services& services);
+void register_sim_methods(MethodTable& methods, Services& services);
+
+}  // namespace tachy::app

@@ -1,0 +1,96 @@
+// SPDX-License-Identifier: Apache-2.0
+// One client connection: reads lines, runs requests, writes responses and
+// events through a bounded queue.
+//
+// Order: requests on one connection run one after another in the order they
+// arrived (so a script piping move, then measure, into nc measures where it
+// moved). Methods marked `immediate` in the method table (instrument.stop,
+// job.cancel, status queries) skip that queue and run at once, so a stop
+// pre-empts a move sent before it. Members of a batch run in order.
+//
+// A client that half-closes (shutdown of its sending side, as `nc -q` does)
+// still gets every answer: the connection closes once the requests it sent
+// are answered and the answers are written.
+#pragma once
+
+#include <boost/asio/awaitable.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "tachy/app/event_bus.hpp"
+#include "tachy/app/server.hpp"
+#include "tachy/protocol/json_rpc.hpp"
+#include "tachy/protocol/line_framer.hpp"
+
+namespace tachy::app {
+
+class Session final : public std::enable_shared_from_this<Session>, public EventSubscriber {
+ public:
+  Session(boost::asio::ip::tcp::socket socket, Server& server, std::uint64_t id);
+  ~Session() override;
+
+  void start();
+  void close();
+
+  std::uint64_t id() const { return id_; }
+  std::string peer() const { return peer_; }
+  bool authenticated() const { return authenticated_; }
+  void set_authenticated() { authenticated_ = true; }
+  bool holds_control() const { return server_.controller() == this; }
+  Server& server() { return server_; }
+
+  // Subscriptions.
+  bool subscribed(Topic topic) const override { return topics_[static_cast<std::size_t>(topic)]; }
+  void subscribe(Topic topic, bool on) { topics_[static_cast<std::size_t>(topic)] = on; }
+  double angles_rate_hz() const { return angles_rate_hz_; }
+  void set_angles_rate_hz(double rate_hz) { angles_rate_hz_ = rate_hz; }
+  std::uint64_t dropped_events() const { return dropped_total_; }
+  void deliver_event(Topic topic, const std::string& line) override;
+
+  /// Queues a line (a response) for sending; closes the connection when the
+  /// client has stopped reading so far that it does not fit.
+  void send(std::string line);
+
+ private:
+  boost::asio::awaitable<void> read_loop();
+  boost::asio::awaitable<void> write_loop();
+  boost::asio::awaitable<void> idle_watchdog();
+  boost::asio::awaitable<void> request_worker();
+  boost::asio::awaitable<void> handle_parsed(protocol::ParsedLine parsed);
+  bool is_immediate(const protocol::ParsedLine& parsed) const;
+  void close_if_drained();
+  boost::asio::awaitable<std::optional<nlohmann::json>> run_request(const protocol::Request& request);
+  std::optional<protocol::RpcFailure> admit(const protocol::MethodInfo& info) const;
+  void enqueue(std::string line);
+
+  boost::asio::ip::tcp::socket socket_;
+  Server& server_;
+  std::uint64_t id_;
+  std::string peer_;
+  protocol::LineFramer framer_;
+  std::deque<std::string> queue_;
+  std::size_t queued_bytes_ = 0;
+  boost::asio::steady_timer write_signal_;
+  boost::asio::steady_timer idle_timer_;
+  std::chrono::steady_clock::time_point last_received_;
+  std::size_t in_flight_ = 0;  ///< requests queued or running
+  std::deque<protocol::ParsedLine> pending_;  ///< waiting for the in-order worker
+  boost::asio::steady_timer pending_signal_;
+  bool input_closed_ = false;
+  bool authenticated_ = false;
+  bool closed_ = false;
+  std::array<bool, kTopicNames.size()> topics_{};
+  double angles_rate_hz_ = 0.0;
+  std::chrono::steady_clock::time_point last_angles_sent_{};
+  std::uint64_t dropped_pending_ = 0;  ///< dropped since the client was last told
+  std::uint64_t dropped_total_ = 0;
+};
+
+}  // namespace tachy::app

@@ -1,0 +1,157 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "tachy/app/daemon.hpp"
+
+#include <boost/asio/co_spawn.hpp>
+#include <boost/asio/detached.hpp>
+#include <boost/asio/ip/address.hpp>
+#include <exception>
+#include <fstream>
+
+#include "tachy/app/log.hpp"
+#include "tachy/app/session.hpp"
+#include "tachy/sim/instrument_profile.hpp"
+#include "tachy/sim/scene_library.hpp"
+#include "tachy/sim/sim_instrument.hpp"
+
+namespace tachy::app {
+
+namespace asio = boost::asio;
+
+namespace {
+
+bool is_loopback(const std::string& host) {
+  boost::system::error_code ec;
+  const auto address = asio::ip::make_address(host, ec);
+  return !ec && address.is_loopback();
+}
+
+/// The first line of the token file, trailing blanks removed; empty when unreadable.
+std::string read_token(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return std::string{};
+  std::string token;
+  std::getline(in, token);
+  while (!token.empty() && (token.back() == '\r' || token.back() == ' ' || token.back() == '\t')) token.pop_back();
+  return token;
+}
+
+std::variant<sim::Scene, std::string> load_scene(const std::string& name_or_file, std::uint64_t seed) {
+  for (const auto& name : sim::builtin_scene_names()) {
+    if (name == name_or_file) {
+      auto scene = sim::make_builtin_scene(name, seed);
+      if (auto* error = std::get_if<sim::SceneError>(&scene)) return error->message;
+      return std::get<sim::Scene>(std::move(scene));
+    }
+  }
+  auto scene = sim::load_scene_file(name_or_file, {}, sim::Material{"default", 0.8});
+  if (auto* error = std::get_if<sim::SceneError>(&scene)) {
+    std::string names;
+    for (const auto& name : sim::builtin_scene_names()) names += (names.empty() ? "" : ", ") + name;
+    return "--scene " + name_or_file + ": not a built-in scene (" + names + ") and not a usable mesh file: " +
+           error->message;
+  }
+  return std::get<sim::Scene>(std::move(scene));
+}
+
+}  // namespace
+
+std::variant<std::unique_ptr<Daemon>, std::string> Daemon::create(asio::io_context& io,
+                                                                    const DaemonOptions& options) {
+  std::unique_ptr<Daemon> daemon(new Daemon());
+  daemon->executor_ = io.get_executor();
+  ServerConfig server_config;
+  server_config.listen = options.listen;
+  if (options.token_file) {
+    auto token = read_token(*options.token_file);
+    if (token.empty()) return "--token-file " + *options.token_file + ": the first line must hold the token";
+    server_config.token = token;
+  } else if (!is_loopback(options.listen.host)) {
+    return "--listen " + options.listen.host +
+           ": binding an address other than loopback requires --token-file (clients then system.auth)";
+  }
+
+  ControllerConfig controller_config;
+  if (options.hal == HalKind::geocom) {
+    return "--hal geocom: the GeoCOM serial-instrument HAL is not part of this build yet; use --hal sim";
+  }
+  try {
+    auto scene = load_scene(options.scene, options.seed);
+    if (auto* error = std::get_if<std::string>(&scene)) return *error;
+    auto shared_scene = std::make_shared<const sim::Scene>(std::get<sim::Scene>(std::move(scene)));
+    sim::InstrumentProfile profile = sim::resolve_profile(options.profile);
+    sim::SimOptions sim_options;
+    sim_options.seed = options.seed;
+    sim_options.time_scale = options.time_scale;
+    if (options.station) {
+      sim::StationPose station;
+      station.position_world = Eigen::Vector3d(options.station->x_m, options.station->y_m, options.station->z_m);
+      station.heading_rad = options.station->heading_rad;
+      sim_options.station = station;
+    }
+    controller_config.servo = profile.servo;
+    auto simulator = std::make_unique<sim::SimInstrument>(io.get_executor(), shared_scene, std::move(profile),
+                                                          sim_options);
+    daemon->sim_ = simulator.get();
+    daemon->instrument_ = std::move(simulator);
+  } catch (const std::exception& error) {
+    return std::string{"simulated instrument: "} + error.what();
+  }
+
+  auto journal = JournalFile::open(options.journal_dir, options.station_name);
+  if (auto* error = std::get_if<JournalError>(&journal)) return "--journal: " + error->message;
+  daemon->journal_ = std::make_unique<JournalFile>(std::get<JournalFile>(std::move(journal)));
+  for (const auto& diagnostic : daemon->journal_->open_diagnostics()) {
+    log_warning("journal {}: line {}: {}", daemon->journal_->path().string(), diagnostic.line_number,
+                diagnostic.message);
+  }
+  controller_config.station = options.station_name;
+
+  daemon->events_ = std::make_unique<EventBus>();
+  JournalFile& journal_file = *daemon->journal_;
+  daemon->controller_ = std::make_unique<Controller>(
+      io.get_executor(), *daemon->instrument_, *daemon->events_,
+      [&journal_file](core::JournalRecord record) -> std::variant<std::uint64_t, std::string> {
+        auto appended = journal_file.append(std::move(record));
+        if (auto* error = std::get_if<JournalError>(&appended)) return error->message;
+        return std::get<core::JournalRecord>(appended).id;
+      },
+      controller_config);
+  daemon->server_ = std::make_unique<Server>(io.get_executor(), *daemon->events_, server_config);
+  Daemon* self = daemon.get();
+  daemon->services_ = std::make_unique<Services>(Services{*daemon->controller_, *daemon->server_,
+                                                          *daemon->journal_, daemon->sim_,
+                                                          [self] { self->update_angles_rate(); }});
+  daemon->server_->on_subscriptions_changed = [self] { self->update_angles_rate(); };
+  auto& methods = daemon->server_->methods();
+  register_system_methods(methods, *daemon->services_);
+  register_instrument_methods(methods, *daemon->services_);
+  register_control_and_event_methods(methods, *daemon->services_);
+  register_job_methods(methods, *daemon->services_);
+  register_journal_methods(methods, *daemon->services_);
+  register_sim_methods(methods, *daemon->services_);
+  return daemon;
+}
+
+Daemon::~Daemon() {
+  if (server_) server_->stop();
+}
+
+void Daemon::start() {
+  server_->bind();
+  asio::co_spawn(executor_, server_->run(), asio::detached);
+}
+
+void Daemon::stop() {
+  server_->stop();
+  controller_->set_angles_rate(0.0);
+}
+
+void Daemon::update_angles_rate() {
+  double rate = 0.0;
+  for (const auto& session : server_->sessions()) {
+    if (session->subscribed(Topic::angles)) rate = std::max(rate, session->angles_rate_hz());
+  }
+  controller_->set_angles_rate(rate);
+}
+
+}  // namespace tachy::app

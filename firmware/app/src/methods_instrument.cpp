@@ -1,0 +1,73 @@
+// SPDX-License-Identifier: Apache-2.0
+// instrument.*: identity, angles, positioning, EDM shots, laser, stop.
+#include <array>
+#include <boost/asio/awaitable.hpp>
+#include <string_view>
+
+#include "tachy/app/methods.hpp"
+#include "tachy/app/session.hpp"
+#include "tachy/geometry/angles.hpp"
+#include "tachy/protocol/params.hpp"
+
+namespace tachy::app {
+
+namespace asio = boost::asio;
+using protocol::Outcome;
+using protocol::ParamReader;
+
+constexpr std::array<std::string_view, 4> kEdmModeNames{"standard", "fast", "tracking", "average"};
+
+hal::EdmMode read_edm_mode(ParamReader& p, std::string_view field) {
+  const auto name = p.optional_enumeration(field, kEdmModeNames);
+  return name ? hal::edm_mode_from_string(*name).value_or(hal::EdmMode::standard) : hal::EdmMode::standard;
+}
+
+void register_instrument_methods(MethodTable& methods, Services& services) {
+  auto& controller = services.controller;
+  methods.add({"instrument.info", "model, serial, firmware and capabilities of the instrument", false, true},
+              [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+                ParamReader p{params};
+                if (auto failure = p.finish()) co_return *failure;
+                co_return co_await controller.info();
+              });
+  methods.add({"instrument.angles", "current Hz and V in radians (face I: V in (0, π))", false, true},
+              [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+                ParamReader p{params};
+                if (auto failure = p.finish()) co_return *failure;
+                co_return co_await controller.angles();
+              });
+  methods.add({"instrument.move", "turn to {hz, v} (radians) and settle", true, true},
+              [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+                ParamReader p{params};
+                const double hz = p.number_in("hz", -geometry::kTwoPi, geometry::kTwoPi);
+                const double v = p.number_in("v", 0.0, geometry::kTwoPi);
+                if (auto failure = p.finish()) co_return *failure;
+                co_return co_await controller.move(geometry::wrap_two_pi(hz), v);
+              });
+  methods.add({"instrument.measure",
+               "one EDM shot {mode?: standard|fast|tracking|average} → hz, v, d, point (journalled first)", true,
+               true},
+              [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+                ParamReader p{params};
+                const hal::EdmMode mode = read_edm_mode(p, "mode");
+                if (auto failure = p.finish()) co_return *failure;
+                co_return co_await controller.measure(mode);
+              });
+  methods.add({"instrument.laser", "switch the visible laser pointer {on}", true, true},
+              [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+                ParamReader p{params};
+                const bool on = p.boolean("on");
+                if (auto failure = p.finish()) co_return *failure;
+                co_return co_await controller.laser(on);
+              });
+  // Any client may stop the instrument: stopping is a safety function.
+  methods.add({"instrument.stop", "stop whatever runs (operation, job, queued jobs) and halt the motors", false,
+               true, true},
+              [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+                ParamReader p{params};
+                if (auto failure = p.finish()) co_return *failure;
+                co_return co_await controller.stop();
+              });
+}
+
+}  // namespace tachy::app

@@ -1,0 +1,190 @@
+// SPDX-License-Identifier: Apache-2.0
+// scan.* (jobs that measure a path of directions) and job.* (their bookkeeping).
+#include <array>
+#include <boost/asio/awaitable.hpp>
+#include <fmt/core.h>
+
+#include "tachy/app/methods.hpp"
+#include "tachy/app/session.hpp"
+#include "tachy/core/scan_paths.hpp"
+#include "tachy/core/tsp.hpp"
+#include "tachy/geometry/angles.hpp"
+#include "tachy/protocol/params.hpp"
+
+namespace tachy::app {
+
+namespace asio = boost::asio;
+using geometry::kPi;
+using geometry::kTwoPi;
+using protocol::AppError;
+using protocol::Outcome;
+using protocol::ParamReader;
+using protocol::RpcError;
+using protocol::RpcFailure;
+
+hal::EdmMode read_edm_mode(ParamReader& p, std::string_view field);  // methods_instrument.cpp
+
+namespace {
+
+constexpr std::array<std::string_view, 2> kOrders{"given", "tsp"};
+
+RpcFailure path_failure(const core::PathError& error) {
+  return RpcFailure::rpc(RpcError::invalid_params, "params." + error.field + ": " + error.message,
+                         {{"errors", {{{"field", "params." + error.field}, {"reason", error.message}}}}});
+}
+
+/// The pointing a scan starts from: the last known one, or a fresh reading.
+asio::awaitable<std::variant<core::Direction, RpcFailure>> current_pointing(Controller& controller) {
+  if (auto last = controller.last_pointing()) co_return *last;
+  auto reading = co_await controller.angles();
+  if (auto* failure = std::get_if<RpcFailure>(&reading)) co_return std::move(*failure);
+  const auto& a = std::get<nlohmann::json>(reading);
+  co_return core::Direction{a["hz"].get<double>(), a["v"].get<double>()};
+}
+
+core::JobId read_job_id(ParamReader& p) {
+  return static_cast<core::JobId>(p.integer("job_id", 1, std::numeric_limits<std::int64_t>::max()));
+}
+
+std::variant<const core::JobRecord*, RpcFailure> find_job(const Controller& controller, core::JobId id) {
+  const auto* job = controller.jobs().find(id);
+  if (job == nullptr) {
+    return RpcFailure::app(AppError::not_found, fmt::format("no job {} (finished jobs are kept for the last {})", id,
+                                                            core::JobTable::kMaxFinishedJobs));
+  }
+  return job;
+}
+
+}  // namespace
+
+void register_job_methods(MethodTable& methods, Services& services) {
+  auto& controller = services.controller;
+
+  methods.add({"scan.circle",
+               "circular corner scan (thesis eqn. 6.2) {radius_rad, points, center_hz?, center_v?, mode?} → {job_id}",
+               true, true},
+              [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+                ParamReader p{params};
+                const double radius = p.number("radius_rad");
+                const auto points = p.integer("points", 3, static_cast<std::int64_t>(core::kMaxScanPoints));
+                const auto center_hz = p.optional_number_in("center_hz", -kTwoPi, kTwoPi);
+                const auto center_v = p.optional_number_in("center_v", 0.0, kPi);
+                const hal::EdmMode mode = read_edm_mode(p, "mode");
+                if (auto failure = p.finish()) co_return *failure;
+                core::Direction center{center_hz.value_or(0.0), center_v.value_or(0.0)};
+                if (!center_hz || !center_v) {
+                  auto here = co_await current_pointing(controller);
+                  if (auto* failure = std::get_if<RpcFailure>(&here)) co_return std::move(*failure);
+                  const auto& d = std::get<core::Direction>(here);
+                  if (!center_hz) center.hz_rad = d.hz_rad;
+                  if (!center_v) center.v_rad = d.v_rad;
+                }
+                center.hz_rad = geometry::wrap_two_pi(center.hz_rad);
+                auto path = core::circle_scan_path(center, radius, static_cast<std::size_t>(points));
+                if (auto* error = std::get_if<core::PathError>(&path)) co_return path_failure(*error);
+                ScanPlan plan{std::get<std::vector<core::Direction>>(std::move(path)), mode,
+                              {{"center", {{"hz", center.hz_rad}, {"v", center.v_rad}}}, {"radius_rad", radius}}};
+                co_return controller.submit_scan("scan.circle", params, std::move(plan));
+              });
+
+  methods.add({"scan.points",
+               "measure {targets: [{hz, v}, …], order: given|tsp, mode?}; tsp orders by slew time → {job_id}", true,
+               true},
+              [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+                ParamReader p{params};
+                auto targets = p.object_array("targets", 1, core::kMaxScanPoints);
+                std::vector<core::Direction> path;
+                path.reserve(targets.size());
+                for (auto& t : targets) {
+                  const double hz = t.number_in("hz", -kTwoPi, kTwoPi);
+                  const double v = t.number_in("v", 1e-6, kPi - 1e-6);
+                  path.push_back({geometry::wrap_two_pi(hz), v});
+                }
+                const std::string order = p.optional_enumeration("order", kOrders).value_or("given");
+                const hal::EdmMode mode = read_edm_mode(p, "mode");
+                if (auto failure = p.finish()) co_return *failure;
+                nlohmann::json extra = {{"order", order}};
+                if (order == "tsp" && path.size() >= 2) {
+                  auto here = co_await current_pointing(controller);
+                  const core::Direction start =
+                      std::holds_alternative<core::Direction>(here) ? std::get<core::Direction>(here) : path.front();
+                  const auto costs = core::pointing_cost_matrix(start, path, controller.servo());
+                  const core::TspResult tsp = core::solve_tsp(costs);
+                  std::vector<core::Direction> ordered;
+                  ordered.reserve(path.size());
+                  for (const auto index : tsp.order) ordered.push_back(path[index]);
+                  path = std::move(ordered);
+                  extra["target_order"] = tsp.order;
+                  extra["planned_slew_s"] = tsp.cost;
+                  extra["given_order_slew_s"] = tsp.given_order_cost;
+                }
+                co_return controller.submit_scan("scan.points", params, ScanPlan{std::move(path), mode, extra});
+              });
+
+  methods.add({"scan.grid",
+               "surface scan {hz_min, hz_max, v_min, v_max, step_rad, mode?}, serpentine rows → {job_id}", true,
+               true},
+              [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+                ParamReader p{params};
+                const double hz_min = p.number_in("hz_min", -kTwoPi, kTwoPi);
+                const double hz_max = p.number_in("hz_max", -kTwoPi, kTwoPi);
+                const double v_min = p.number_in("v_min", 0.0, kPi);
+                const double v_max = p.number_in("v_max", 0.0, kPi);
+                const double step = p.number("step_rad");
+                const hal::EdmMode mode = read_edm_mode(p, "mode");
+                if (auto failure = p.finish()) co_return *failure;
+                auto path = core::grid_scan_path(geometry::wrap_two_pi(hz_min), geometry::wrap_two_pi(hz_max),
+                                                 v_min, v_max, step);
+                if (auto* error = std::get_if<core::PathError>(&path)) co_return path_failure(*error);
+                co_return controller.submit_scan(
+                    "scan.grid", params,
+                    ScanPlan{std::get<std::vector<core::Direction>>(std::move(path)), mode, nlohmann::json::object()});
+              });
+
+  methods.add({"job.status", "state and progress of a job {job_id}", false, true, true},
+              [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+                ParamReader p{params};
+                const auto id = read_job_id(p);
+                if (auto failure = p.finish()) co_return *failure;
+                auto job = find_job(controller, id);
+                if (auto* failure = std::get_if<RpcFailure>(&job)) co_return std::move(*failure);
+                co_return core::job_status_json(*std::get<const core::JobRecord*>(job));
+              });
+  methods.add({"job.list", "every known job with its state, oldest first", false, true, true},
+              [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+                ParamReader p{params};
+                if (auto failure = p.finish()) co_return *failure;
+                nlohmann::json jobs = nlohmann::json::array();
+                for (const auto* job : controller.jobs().list()) jobs.push_back(core::job_status_json(*job));
+                co_return nlohmann::json{{"jobs", std::move(jobs)}};
+              });
+  methods.add({"job.cancel", "cancel a queued or running job {job_id}", true, true, true},
+              [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+                ParamReader p{params};
+                const auto id = read_job_id(p);
+                if (auto failure = p.finish()) co_return *failure;
+                co_return controller.cancel_job(id);
+              });
+  methods.add({"job.result", "the result of a finished job {job_id} (partial if failed or cancelled)", false, true},
+              [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+                ParamReader p{params};
+                const auto id = read_job_id(p);
+                if (auto failure = p.finish()) co_return *failure;
+                auto found = find_job(controller, id);
+                if (auto* failure = std::get_if<RpcFailure>(&found)) co_return std::move(*failure);
+                const auto* job = std::get<const core::JobRecord*>(found);
+                if (!job->result) {
+                  co_return RpcFailure::app(AppError::not_ready,
+                                            fmt::format("job {} is {}; its result exists once it ends", id,
+                                                        core::to_string(job->state)));
+                }
+                nlohmann::json out = *job->result;
+                out["job_id"] = job->id;
+                out["kind"] = job->kind;
+                out["state"] = core::to_string(job->state);
+                if (job->error_code) out["error"] = {{"code", *job->error_code}, {"message", job->error_message}};
+                co_return out;
+              });
+}
+
+}  // namespace tachy::app

@@ -1,0 +1,272 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "tachy/app/session.hpp"
+
+#include <fmt/core.h>
+
+#include <array>
+#include <boost/asio/as_tuple.hpp>
+#include <boost/asio/buffer.hpp>
+#include <boost/asio/co_spawn.hpp>
+#include <boost/asio/detached.hpp>
+#include <boost/asio/use_awaitable.hpp>
+#include <boost/asio/write.hpp>
+
+#include "tachy/app/log.hpp"
+
+namespace tachy::app {
+
+namespace asio = boost::asio;
+using protocol::AppError;
+using protocol::RpcFailure;
+
+Session::Session(asio::ip::tcp::socket socket, Server& server, std::uint64_t id)
+    : socket_(std::move(socket)),
+      server_(server),
+      id_(id),
+      framer_(server.config().limits.max_line_bytes),
+      write_signal_(socket_.get_executor(), asio::steady_timer::time_point::max()),
+      pending_signal_(socket_.get_executor(), asio::steady_timer::time_point::max()),
+      idle_timer_(socket_.get_executor()),
+      last_received_(std::chrono::steady_clock::now()) {
+  boost::system::error_code ec;
+  const auto endpoint = socket_.remote_endpoint(ec);
+  peer_ = ec ? std::string{"?"} : fmt::format("{}:{}", endpoint.address().to_string(), endpoint.port());
+  authenticated_ = !server.config().token.has_value();
+}
+
+Session::~Session() = default;
+
+void Session::start() {
+  server_.events().add(this);
+  auto self = shared_from_this();
+  asio::co_spawn(socket_.get_executor(), [self]() { return self->read_loop(); }, asio::detached);
+  asio::co_spawn(socket_.get_executor(), [self]() { return self->write_loop(); }, asio::detached);
+  asio::co_spawn(socket_.get_executor(), [self]() { return self->idle_watchdog(); }, asio::detached);
+  asio::co_spawn(socket_.get_executor(), [self]() { return self->request_worker(); }, asio::detached);
+}
+
+void Session::close() {
+  if (closed_) return;
+  closed_ = true;
+  server_.events().remove(this);
+  boost::system::error_code ignored;
+  socket_.shutdown(asio::ip::tcp::socket::shutdown_both, ignored);
+  socket_.close(ignored);
+  write_signal_.cancel();
+  pending_signal_.cancel();
+  idle_timer_.cancel();
+  server_.on_session_closed(*this);
+}
+
+void Session::enqueue(std::string line) {
+  line.push_back('\n');
+  queued_bytes_ += line.size();
+  queue_.push_back(std::move(line));
+  write_signal_.cancel_one();
+}
+
+void Session::send(std::string line) {
+  if (closed_) return;
+  if (queued_bytes_ + line.size() + 1 > server_.config().limits.max_queued_bytes) {
+    log_warning("client {} does not read its responses ({} bytes queued): closing", peer_, queued_bytes_);
+    close();
+    return;
+  }
+  enqueue(std::move(line));
+}
+
+void Session::deliver_event(Topic topic, const std::string& line) {
+  if (closed_) return;
+  if (topic == Topic::angles && angles_rate_hz_ > 0.0) {
+    // Each subscriber gets the stream at its own rate (the producer runs at
+    // the highest rate anyone asked for).
+    const auto now = std::chrono::steady_clock::now();
+    const auto interval = std::chrono::duration<double>(1.0 / angles_rate_hz_);
+    if (now - last_angles_sent_ < interval * 0.9) return;
+    last_angles_sent_ = now;
+  }
+  // Events may use half of the queue, so responses always find room.
+  const std::size_t event_budget = server_.config().limits.max_queued_bytes / 2;
+  if (queued_bytes_ + line.size() + 1 > event_budget) {
+    ++dropped_pending_;
+    ++dropped_total_;
+    return;
+  }
+  if (dropped_pending_ > 0) {
+    enqueue(protocol::serialise(protocol::make_notification(
+        "event.dropped", {{"count", dropped_pending_}, {"total", dropped_total_}})));
+    dropped_pending_ = 0;
+  }
+  enqueue(line);
+}
+
+asio::awaitable<void> Session::write_loop() {
+  auto self = shared_from_this();
+  while (!closed_) {
+    if (queue_.empty()) {
+      close_if_drained();
+      if (closed_) co_return;
+      write_signal_.expires_at(asio::steady_timer::time_point::max());
+      co_await write_signal_.async_wait(asio::as_tuple(asio::use_awaitable));
+      continue;
+    }
+    // Write what is queued in one go (up to 64 lines) to keep syscalls few.
+    std::string batch;
+    std::size_t lines = 0;
+    while (!queue_.empty() && lines < 64) {
+      batch += queue_.front();
+      queued_bytes_ -= queue_.front().size();
+      queue_.pop_front();
+      ++lines;
+    }
+    auto [ec, written] = co_await asio::async_write(socket_, asio::buffer(batch), asio::as_tuple(asio::use_awaitable));
+    (void)written;
+    if (ec) {
+      close();
+      co_return;
+    }
+  }
+}
+
+asio::awaitable<void> Session::idle_watchdog() {
+  auto self = shared_from_this();
+  const auto timeout = server_.config().limits.idle_timeout;
+  while (!closed_) {
+    idle_timer_.expires_at(last_received_ + timeout);
+    auto [ec] = co_await idle_timer_.async_wait(asio::as_tuple(asio::use_awaitable));
+    if (closed_) co_return;
+    if (ec && ec != asio::error::operation_aborted) co_return;
+    const bool subscriber = std::any_of(topics_.begin(), topics_.end(), [](bool on) { return on; });
+    if (!subscriber && in_flight_ == 0 && std::chrono::steady_clock::now() >= last_received_ + timeout) {
+      log_info("client {} idle for {} s: closing", peer_, timeout.count());
+      close();
+      co_return;
+    }
+    if (subscriber || in_flight_ > 0) last_received_ = std::chrono::steady_clock::now();
+  }
+}
+
+asio::awaitable<void> Session::read_loop() {
+  auto self = shared_from_this();
+  std::array<char, 16 * 1024> buffer{};
+  std::vector<protocol::FramerEvent> events;
+  while (!closed_) {
+    auto [ec, n] = co_await socket_.async_read_some(asio::buffer(buffer), asio::as_tuple(asio::use_awaitable));
+    if (ec == asio::error::eof) {
+      // The client will send nothing more; answer what it sent, then close.
+      input_closed_ = true;
+      close_if_drained();
+      co_return;
+    }
+    if (ec) {
+      close();
+      co_return;
+    }
+    last_received_ = std::chrono::steady_clock::now();
+    events.clear();
+    framer_.feed(std::string_view(buffer.data(), n), events);
+    for (auto& event : events) {
+      if (auto* too_long = std::get_if<protocol::LineTooLong>(&event)) {
+        send(protocol::serialise(protocol::make_line_too_long(framer_.max_line_bytes(), too_long->discarded_bytes)));
+        continue;
+      }
+      if (in_flight_ >= server_.config().limits.max_requests_in_flight) {
+        send(protocol::serialise(protocol::make_error(
+            nullptr, AppError::too_many_requests,
+            fmt::format("at most {} requests may be in flight on one connection; wait for answers",
+                        server_.config().limits.max_requests_in_flight))));
+        continue;
+      }
+      ++in_flight_;
+      protocol::ParsedLine parsed = protocol::parse_line(std::get<std::string>(event));
+      if (is_immediate(parsed)) {
+        asio::co_spawn(
+            socket_.get_executor(),
+            [self, parsed = std::move(parsed)]() mutable { return self->handle_parsed(std::move(parsed)); },
+            asio::detached);
+      } else {
+        pending_.push_back(std::move(parsed));
+        pending_signal_.cancel_one();
+      }
+    }
+  }
+}
+
+asio::awaitable<void> Session::request_worker() {
+  auto self = shared_from_this();
+  while (!closed_) {
+    if (pending_.empty()) {
+      pending_signal_.expires_at(asio::steady_timer::time_point::max());
+      co_await pending_signal_.async_wait(asio::as_tuple(asio::use_awaitable));
+      continue;
+    }
+    protocol::ParsedLine parsed = std::move(pending_.front());
+    pending_.pop_front();
+    co_await handle_parsed(std::move(parsed));
+  }
+}
+
+bool Session::is_immediate(const protocol::ParsedLine& parsed) const {
+  if (parsed.batch || parsed.items.size() != 1) return false;
+  const auto* request = std::get_if<protocol::Request>(&parsed.items.front());
+  if (request == nullptr) return true;  // an error answer needs no instrument
+  const auto* entry = server_.methods().find(request->method);
+  return entry == nullptr || entry->info.immediate;
+}
+
+asio::awaitable<void> Session::handle_parsed(protocol::ParsedLine parsed) {
+  auto self = shared_from_this();
+  std::vector<nlohmann::json> responses;
+  for (const auto& item : parsed.items) {
+    if (const auto* rejection = std::get_if<protocol::Rejection>(&item)) {
+      responses.push_back(rejection->response);
+      continue;
+    }
+    auto response = co_await run_request(std::get<protocol::Request>(item));
+    if (response) responses.push_back(std::move(*response));
+  }
+  if (auto reply = protocol::assemble_reply(parsed.batch, std::move(responses))) {
+    send(protocol::serialise(*reply));
+  }
+  --in_flight_;
+  close_if_drained();
+}
+
+void Session::close_if_drained() {
+  if (input_closed_ && !closed_ && in_flight_ == 0 && queue_.empty()) close();
+}
+
+std::optional<RpcFailure> Session::admit(const protocol::MethodInfo& info) const {
+  if (info.requires_auth && !authenticated_) {
+    return RpcFailure::app(AppError::unauthorized, "call system.auth with the daemon's token first");
+  }
+  if (info.requires_control && !holds_control()) {
+    return RpcFailure::app(AppError::not_controller,
+                           server_.controller() == nullptr
+                               ? std::string{"call control.acquire first"}
+                               : fmt::format("another client ({}) holds control", server_.controller()->peer()));
+  }
+  return std::nullopt;
+}
+
+asio::awaitable<std::optional<nlohmann::json>> Session::run_request(const protocol::Request& request) {
+  protocol::Outcome outcome;
+  if (const auto* entry = server_.methods().find(request.method)) {
+    if (auto refused = admit(entry->info)) {
+      outcome = std::move(*refused);
+    } else {
+      try {
+        outcome = co_await entry->handler(request.params, *this);
+      } catch (const std::exception& error) {
+        log_error("method {} threw: {}", request.method, error.what());
+        outcome = protocol::handler_threw(request.method, error.what());
+      }
+    }
+  } else {
+    outcome = protocol::method_not_found(request.method);
+  }
+  if (request.is_notification()) co_return std::nullopt;
+  co_return protocol::make_response(*request.id, outcome);
+}
+
+}  // namespace tachy::app

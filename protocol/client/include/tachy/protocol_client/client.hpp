@@ -1,0 +1,74 @@
+// SPDX-License-Identifier: Apache-2.0
+// A blocking JSON-RPC 2.0 client for tachyd: one connection, calls with
+// deadlines, notifications (events) queued while waiting for answers. It runs
+// its own io_context, so callers need no Asio.
+#pragma once
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <variant>
+
+#include <nlohmann/json.hpp>
+
+namespace tachy::protocol_client {
+
+/// The daemon answered with a JSON-RPC error.
+struct CallError {
+  int code = 0;
+  std::string message;
+  nlohmann::json data;  ///< data.code holds the stable error string
+  std::string stable_code() const;
+};
+
+/// The connection failed, closed, or the deadline passed.
+struct TransportError {
+  std::string message;
+};
+
+using CallResult = std::variant<nlohmann::json, CallError, TransportError>;
+
+class Client {
+ public:
+  using Duration = std::chrono::steady_clock::duration;
+
+  /// Connects to host:port within `timeout`.
+  static std::variant<std::unique_ptr<Client>, TransportError> connect(const std::string& host, std::uint16_t port,
+                                                                      Duration timeout);
+  ~Client();
+  Client(const Client&) = delete;
+  Client& operator=(const Client&) = delete;
+
+  /// Calls `method` and waits for its answer; events arriving meanwhile are
+  /// queued for next_event().
+  CallResult call(const std::string& method, const nlohmann::json& params = nlohmann::json::object(),
+                  Duration timeout = std::chrono::seconds(10));
+
+  /// The next server notification, waiting up to `timeout`.
+  std::optional<nlohmann::json> next_event(Duration timeout);
+
+  /// Raw access for tests and scripting: one line out (a "\n" is added) and
+  /// one line in.
+  std::optional<TransportError> send_line(const std::string& line);
+  std::variant<std::string, TransportError> read_line(Duration timeout);
+
+  bool connected() const { return socket_.is_open(); }
+
+ private:
+  Client();
+  std::variant<std::string, TransportError> read_line_until(std::chrono::steady_clock::time_point deadline);
+
+  boost::asio::io_context io_;
+  boost::asio::ip::tcp::socket socket_;
+  std::string buffer_;
+  std::deque<nlohmann::json> events_;
+  std::int64_t next_id_ = 1;
+  static constexpr std::size_t kMaxLineBytes = 64 * 1024 * 1024;
+};
+
+}  // namespace tachy::protocol_client

@@ -1,0 +1,128 @@
+// SPDX-License-Identifier: Apache-2.0
+// Scan jobs end to end: progress events, results, cancellation, the journal.
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "daemon_fixture.hpp"
+#include "tachy/geometry/angles.hpp"
+
+using namespace tachy;
+using namespace std::chrono_literals;
+using testing::DaemonFixture;
+using testing::error_code_of;
+using testing::expect_ok;
+
+namespace {
+
+nlohmann::json wait_for_end(protocol_client::Client& client, std::uint64_t job_id) {
+  for (int i = 0; i < 2000; ++i) {
+    const auto status = expect_ok(client.call("job.status", {{"job_id", job_id}}));
+    const auto state = status["state"].get<std::string>();
+    if (state != "queued" && state != "running") return status;
+    std::this_thread::sleep_for(5ms);
+  }
+  FAIL("job did not end");
+  return {};
+}
+
+}  // namespace
+
+TEST_CASE("a 40-point circle scan measures eqn 6.2 in order with progress events") {
+  DaemonFixture daemon;
+  auto client = daemon.connect();
+  expect_ok(client->call("control.acquire"));
+  expect_ok(client->call("events.subscribe", {{"topics", {"progress"}}}));
+  expect_ok(client->call("instrument.move", {{"hz", 0.4}, {"v", 1.45}}));
+  const auto started = expect_ok(client->call("scan.circle", {{"radius_rad", 0.05}, {"points", 40}}));
+  const auto job_id = started["job_id"].get<std::uint64_t>();
+  const auto end = wait_for_end(*client, job_id);
+  CHECK(end["state"] == "done");
+  CHECK(end["step"] == 40);
+  const auto result = expect_ok(client->call("job.result", {{"job_id", job_id}}));
+  const auto& points = result["points"];
+  REQUIRE(points.size() == 40);
+  const double center_hz = result["center"]["hz"].get<double>();
+  const double center_v = result["center"]["v"].get<double>();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    CAPTURE(i);
+    REQUIRE(points[i]["index"] == i);
+    REQUIRE_FALSE(points[i].contains("error"));
+    const double omega = static_cast<double>(i + 1) * 2.0 * geometry::kPi / 41.0;
+    // Pointing and encoder noise are arc seconds; 1e-4 rad is ~20″.
+    CHECK(geometry::angle_difference(points[i]["hz"].get<double>(), center_hz + 0.05 * std::cos(omega)) ==
+          doctest::Approx(0.0).scale(1.0).epsilon(1e-4));
+    CHECK(points[i]["v"].get<double>() == doctest::Approx(center_v - 0.05 * std::sin(omega)).epsilon(1e-4));
+    CHECK(points[i]["d"].get<double>() > 0.3);
+  }
+  CHECK(result["instrument_time_s"].get<double>() > 40 * 1.0);  // 40 standard shots of ~1.5 s
+  // Progress events arrived, ending with step 40.
+  std::size_t last_step = 0;
+  while (auto event = client->next_event(200ms)) {
+    if ((*event)["method"] == "event.progress" && (*event)["params"]["job_id"] == job_id) {
+      last_step = (*event)["params"]["step"].get<std::size_t>();
+    }
+  }
+  CHECK(last_step == 40);
+  // Every point is in the journal, tagged with the job.
+  const auto journal = expect_ok(client->call("journal.list"));
+  CHECK(journal["records"].size() == 40);
+  CHECK(journal["records"][39]["job_id"] == job_id);
+}
+
+TEST_CASE("scan.points in tsp order never plans more slew than the given order") {
+  DaemonFixture daemon;
+  auto client = daemon.connect();
+  expect_ok(client->call("control.acquire"));
+  nlohmann::json targets = nlohmann::json::array();
+  for (int i = 0; i < 12; ++i) {
+    targets.push_back({{"hz", std::fmod(i * 2.3, 2 * geometry::kPi)}, {"v", 1.2 + 0.05 * (i % 5)}});
+  }
+  const auto started = expect_ok(client->call("scan.points", {{"targets", targets}, {"order", "tsp"}}));
+  const auto job_id = started["job_id"].get<std::uint64_t>();
+  CHECK(wait_for_end(*client, job_id)["state"] == "done");
+  const auto result = expect_ok(client->call("job.result", {{"job_id", job_id}}));
+  CHECK(result["planned_slew_s"].get<double>() <= result["given_order_slew_s"].get<double>());
+  CHECK(result["points"].size() == 12);
+  CHECK(result["target_order"].size() == 12);
+}
+
+TEST_CASE("stopping a running scan keeps what was measured") {
+  app::DaemonOptions options;
+  options.time_scale = 50.0;  // paced: a 1.5 s shot takes 30 ms of real time
+  DaemonFixture daemon(options);
+  auto client = daemon.connect();
+  auto stopper = daemon.connect();
+  expect_ok(client->call("control.acquire"));
+  expect_ok(client->call("events.subscribe", {{"topics", {"progress"}}}));
+  const auto started = expect_ok(client->call("scan.circle", {{"radius_rad", 0.05}, {"points", 40}, {"center_hz", 0.4}, {"center_v", 1.45}}));
+  const auto job_id = started["job_id"].get<std::uint64_t>();
+  // Wait until a few points are measured, then stop from another client.
+  std::size_t step = 0;
+  while (step < 3) {
+    auto event = client->next_event(5s);
+    REQUIRE(event);
+    if ((*event)["method"] == "event.progress") step = (*event)["params"]["step"].get<std::size_t>();
+  }
+  const auto stopped = expect_ok(stopper->call("instrument.stop", nlohmann::json::object(), 10s));
+  CHECK(stopped["state"] == "idle");
+  const auto end = wait_for_end(*client, job_id);
+  CHECK(end["state"] == "cancelled");
+  const auto result = expect_ok(client->call("job.result", {{"job_id", job_id}}));
+  const auto kept = result["points"].size();
+  CHECK(kept >= 3);
+  CHECK(kept < 40);
+  // Within one operation: at most one more point than seen before the stop was sent.
+  CHECK(kept <= end["step"].get<std::size_t>() + 1);
+  CHECK(expect_ok(client->call("journal.list"))["records"].size() == kept);
+}
+
+TEST_CASE("job errors") {
+  DaemonFixture daemon;
+  auto client = daemon.connect();
+  CHECK(error_code_of(client->call("job.status", {{"job_id", 99}})) == "not_found");
+  expect_ok(client->call("control.acquire"));
+  CHECK(error_code_of(client->call("scan.circle", {{"radius_rad", 2.0}, {"points", 40}})) == "invalid_params");
+  CHECK(error_code_of(client->call("scan.grid", {{"hz_min", 0}, {"hz_max", 3}, {"v_min", 0.5}, {"v_max", 2.5},
+                                                   {"step_rad", 1e-5}})) == "invalid_params");
+}

@@ -1,0 +1,94 @@
+// SPDX-License-Identifier: Apache-2.0
+// Runs a tachyd (simulated instrument) in-process on an ephemeral loopback
+// port, its io_context on a background thread, for integration tests. The
+// daemon itself stays single-threaded: only its own thread touches it.
+#pragma once
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/post.hpp>
+#include <chrono>
+#include <filesystem>
+#include <future>
+#include <memory>
+#include <random>
+#include <string>
+#include <thread>
+
+#include "tachy/app/daemon.hpp"
+#include "tachy/protocol_client/client.hpp"
+
+namespace tachy::testing {
+
+class DaemonFixture {
+ public:
+  explicit DaemonFixture(app::DaemonOptions options = {}) {
+    std::random_device rd;
+    journal_dir_ = std::filesystem::temp_directory_path() / ("tachy-test-" + std::to_string(rd()) + "-" +
+                                                             std::to_string(rd()));
+    options.listen = {"127.0.0.1", 0};
+    if (options.journal_dir == "tachy-journal") options.journal_dir = journal_dir_.string();
+    auto created = app::Daemon::create(io_, options);
+    if (auto* error = std::get_if<std::string>(&created)) throw std::runtime_error(*error);
+    daemon_ = std::move(std::get<std::unique_ptr<app::Daemon>>(created));
+    daemon_->start();
+    port_ = daemon_->port();
+    thread_ = std::thread([this] { io_.run(); });
+  }
+
+  ~DaemonFixture() {
+    std::promise<void> stopped;
+    boost::asio::post(io_, [this, &stopped] {
+      daemon_->stop();
+      io_.stop();
+      stopped.set_value();
+    });
+    stopped.get_future().wait();
+    thread_.join();
+    daemon_.reset();
+    std::error_code ignored;
+    std::filesystem::remove_all(journal_dir_, ignored);
+  }
+
+  std::uint16_t port() const { return port_; }
+  const std::filesystem::path& journal_dir() const { return journal_dir_; }
+
+  std::unique_ptr<protocol_client::Client> connect() const {
+    auto client = protocol_client::Client::connect("127.0.0.1", port_, std::chrono::seconds(5));
+    if (auto* error = std::get_if<protocol_client::TransportError>(&client)) throw std::runtime_error(error->message);
+    return std::move(std::get<std::unique_ptr<protocol_client::Client>>(client));
+  }
+
+  /// Runs f on the daemon's thread and waits for it (for reading its state).
+  template <typename F>
+  auto on_daemon(F f) {
+    std::packaged_task<decltype(f(*daemon_))()> task([&] { return f(*daemon_); });
+    auto future = task.get_future();
+    boost::asio::post(io_, [&task] { task(); });
+    return future.get();
+  }
+
+ private:
+  boost::asio::io_context io_;
+  std::unique_ptr<app::Daemon> daemon_;
+  std::uint16_t port_ = 0;
+  std::thread thread_;
+  std::filesystem::path journal_dir_;
+};
+
+/// The result of a call that must succeed; fails the test with the error otherwise.
+inline nlohmann::json expect_ok(const protocol_client::CallResult& r) {
+  if (const auto* e = std::get_if<protocol_client::CallError>(&r)) {
+    throw std::runtime_error("call failed: " + e->message + " (" + e->stable_code() + ")");
+  }
+  if (const auto* t = std::get_if<protocol_client::TransportError>(&r)) {
+    throw std::runtime_error("transport: " + t->message);
+  }
+  return std::get<nlohmann::json>(r);
+}
+
+inline std::string error_code_of(const protocol_client::CallResult& r) {
+  if (const auto* e = std::get_if<protocol_client::CallError>(&r)) return e->stable_code();
+  return "";
+}
+
+}  // namespace tachy::testing
