@@ -25,9 +25,9 @@ Session::Session(asio::ip::tcp::socket socket, Server& server, std::uint64_t id)
       id_(id),
       framer_(server.config().limits.max_line_bytes),
       write_signal_(socket_.get_executor(), asio::steady_timer::time_point::max()),
-      pending_signal_(socket_.get_executor(), asio::steady_timer::time_point::max()),
       idle_timer_(socket_.get_executor()),
-      last_received_(std::chrono::steady_clock::now()) {
+      last_received_(std::chrono::steady_clock::now()),
+      pending_signal_(socket_.get_executor(), asio::steady_timer::time_point::max()) {
   boost::system::error_code ec;
   const auto endpoint = socket_.remote_endpoint(ec);
   peer_ = ec ? std::string{"?"} : fmt::format("{}:{}", endpoint.address().to_string(), endpoint.port());

@@ -38,7 +38,10 @@ std::string effect_name(const Effect& effect) {
 
 std::string effects_text(const std::vector<Effect>& effects) {
   std::string text;
-  for (const auto& e : effects) text += (text.empty() ? "" : " ") + effect_name(e);
+  for (const auto& e : effects) {
+    if (!text.empty()) text += ' ';
+    text += effect_name(e);
+  }
   return text;
 }
 

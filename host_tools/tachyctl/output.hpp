@@ -1,0 +1,108 @@
+// SPDX-License-Identifier: Apache-2.0
+// How tachyctl shows results to people: angles in the unit they chose,
+// distances in metres, one "key: value" per line or a table of points.
+#pragma once
+
+#include <fmt/core.h>
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace tachyctl {
+
+enum class AngleUnit { deg, gon, rad };
+
+inline double to_unit(double rad, AngleUnit unit) {
+  switch (unit) {
+    case AngleUnit::deg: return rad * 180.0 / std::numbers::pi;
+    case AngleUnit::gon: return rad * 200.0 / std::numbers::pi;
+    case AngleUnit::rad: return rad;
+  }
+  return rad;
+}
+
+inline double from_unit(double value, AngleUnit unit) {
+  switch (unit) {
+    case AngleUnit::deg: return value * std::numbers::pi / 180.0;
+    case AngleUnit::gon: return value * std::numbers::pi / 200.0;
+    case AngleUnit::rad: return value;
+  }
+  return value;
+}
+
+inline const char* unit_name(AngleUnit unit) {
+  switch (unit) {
+    case AngleUnit::deg: return "°";
+    case AngleUnit::gon: return " gon";
+    case AngleUnit::rad: return " rad";
+  }
+  return "";
+}
+
+inline std::string angle_text(const nlohmann::json& value, AngleUnit unit) {
+  if (!value.is_number()) return "-";
+  const int digits = unit == AngleUnit::rad ? 7 : 5;
+  return fmt::format("{:.{}f}{}", to_unit(value.get<double>(), unit), digits, unit_name(unit));
+}
+
+inline std::string metres_text(const nlohmann::json& value) {
+  return value.is_number() ? fmt::format("{:.4f} m", value.get<double>()) : std::string{"-"};
+}
+
+/// One reading or shot: Hz, V, and (if present) d and the point.
+inline void print_reading(const nlohmann::json& r, AngleUnit unit) {
+  fmt::print("hz: {}\nv:  {}\n", angle_text(r.value("hz", nlohmann::json{}), unit),
+             angle_text(r.value("v", nlohmann::json{}), unit));
+  if (r.contains("d")) fmt::print("d:  {}\n", metres_text(r["d"]));
+  if (r.contains("point")) {
+    const auto& p = r["point"];
+    fmt::print("point (instrument frame): x {:.4f}  y {:.4f}  z {:.4f} m\n", p.value("x", 0.0), p.value("y", 0.0),
+               p.value("z", 0.0));
+  }
+  if (r.contains("point_cad")) {
+    const auto& p = r["point_cad"];
+    fmt::print("point (CAD frame):        x {:.4f}  y {:.4f}  z {:.4f} m\n", p.value("x", 0.0), p.value("y", 0.0),
+               p.value("z", 0.0));
+  }
+  if (r.contains("flags") && !r["flags"].empty()) fmt::print("flags: {}\n", r["flags"].dump());
+  if (r.contains("instrument_time_s")) fmt::print("instrument time: {:.2f} s\n", r["instrument_time_s"].get<double>());
+  if (r.contains("id")) fmt::print("journal id: {}\n", r["id"].dump());
+}
+
+/// A scan's points as a table.
+inline void print_points(const nlohmann::json& points, AngleUnit unit) {
+  fmt::print("{:>5}  {:>16}  {:>16}  {:>10}  {:>10}  {:>10}  {:>10}\n", "#", "hz", "v", "d [m]", "x [m]", "y [m]",
+             "z [m]");
+  for (const auto& p : points) {
+    if (p.contains("error")) {
+      fmt::print("{:>5}  {:>16}  {:>16}  {}\n", p.value("index", 0), angle_text(p["hz"], unit),
+                 angle_text(p["v"], unit), p["error"].value("code", std::string{"error"}));
+      continue;
+    }
+    const auto& xyz = p["point"];
+    fmt::print("{:>5}  {:>16}  {:>16}  {:>10.4f}  {:>10.4f}  {:>10.4f}  {:>10.4f}\n", p.value("index", 0),
+               angle_text(p["hz"], unit), angle_text(p["v"], unit), p["d"].get<double>(), xyz.value("x", 0.0),
+               xyz.value("y", 0.0), xyz.value("z", 0.0));
+  }
+}
+
+/// Anything else: nested "key: value" lines.
+inline void print_object(const nlohmann::json& value, const std::string& indent = "") {
+  if (!value.is_object()) {
+    fmt::print("{}{}\n", indent, value.is_string() ? value.get<std::string>() : value.dump());
+    return;
+  }
+  for (const auto& [key, item] : value.items()) {
+    if (item.is_object()) {
+      fmt::print("{}{}:\n", indent, key);
+      print_object(item, indent + "  ");
+    } else {
+      fmt::print("{}{}: {}\n", indent, key, item.is_string() ? item.get<std::string>() : item.dump());
+    }
+  }
+}
+
+}  // namespace tachyctl
