@@ -15,6 +15,7 @@ option(TACHY_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 option(TACHY_STATIC_TACHYD "Link tachyd fully static: one deployable binary" OFF)
 option(TACHY_BUILD_TESTS "Build the doctest suites" ON)
 option(TACHY_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
+option(TACHY_UNITY_BUILD "Compile each library as one translation unit (faster cold builds)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(TachyWarnings)

@@ -6,6 +6,7 @@
 
 #include "daemon_fixture.hpp"
 #include "tachy/geometry/angles.hpp"
+#include "tachy/sim/sim_instrument.hpp"
 
 using namespace tachy;
 using namespace std::chrono_literals;
@@ -125,4 +126,40 @@ TEST_CASE("job errors") {
   CHECK(error_code_of(client->call("scan.circle", {{"radius_rad", 2.0}, {"points", 40}})) == "invalid_params");
   CHECK(error_code_of(client->call("scan.grid", {{"hz_min", 0}, {"hz_max", 3}, {"v_min", 0.5}, {"v_max", 2.5},
                                                    {"step_rad", 1e-5}})) == "invalid_params");
+}
+
+TEST_CASE("a job whose instrument stops answering fails with instrument_timeout and keeps its points") {
+  app::DaemonOptions options;
+  options.time_scale = 50.0;
+  DaemonFixture daemon(options);
+  auto client = daemon.connect();
+  expect_ok(client->call("control.acquire"));
+  expect_ok(client->call("events.subscribe", {{"topics", {"progress"}}}));
+  const auto started = expect_ok(client->call(
+      "scan.circle", {{"radius_rad", 0.05}, {"points", 40}, {"center_hz", 0.4}, {"center_v", 1.45}}));
+  const auto job_id = started["job_id"].get<std::uint64_t>();
+  std::size_t step = 0;
+  while (step < 2) {
+    auto event = client->next_event(5s);
+    REQUIRE(event);
+    if ((*event)["method"] == "event.progress") step = (*event)["params"]["step"].get<std::size_t>();
+  }
+  // From now on every operation runs into its deadline.
+  daemon.on_daemon([](app::Daemon& d) {
+    d.simulator()->inject_fault(sim::SimFault::stop_answering);
+    return 0;
+  });
+  const auto end = wait_for_end(*client, job_id);
+  CHECK(end["state"] == "failed");
+  CHECK(end["error"]["code"] == "instrument_timeout");
+  const auto result = expect_ok(client->call("job.result", {{"job_id", job_id}}));
+  const auto kept = result["points"].size();
+  CHECK(kept >= 2);
+  CHECK(expect_ok(client->call("journal.list"))["records"].size() == kept);
+  std::string state;
+  for (int i = 0; i < 500 && state != "idle"; ++i) {
+    state = expect_ok(client->call("system.status"))["state"].get<std::string>();
+    if (state != "idle") std::this_thread::sleep_for(10ms);
+  }
+  CHECK(state == "idle");
 }

@@ -9,6 +9,7 @@
 
 #include "tachy/app/log.hpp"
 #include "tachy/app/session.hpp"
+#include "tachy/geometry/angles.hpp"
 #include "tachy/sim/instrument_profile.hpp"
 #include "tachy/sim/scene_library.hpp"
 #include "tachy/sim/sim_instrument.hpp"
@@ -53,6 +54,26 @@ std::variant<sim::Scene, std::string> load_scene(const std::string& name_or_file
   return std::get<sim::Scene>(std::move(scene));
 }
 
+/// Deadlines from the instrument's own timing: the longest slew (half a turn
+/// on both axes) or the slowest EDM mode, with a factor of two and a margin
+/// for link latency, so that only an instrument that stopped answering runs
+/// into them.
+OperationDeadlines deadlines_for(const sim::InstrumentProfile& profile) {
+  const auto to_timeout = [](double seconds) {
+    return std::chrono::duration_cast<hal::Timeout>(std::chrono::duration<double>(seconds));
+  };
+  constexpr double kMarginS = 3.0;
+  OperationDeadlines d;
+  d.move = to_timeout(2.0 * hal::slew_time_s(profile.servo, geometry::kPi, geometry::kPi) + kMarginS);
+  double slowest_shot_s = 0.0;
+  for (const auto mode : {hal::EdmMode::standard, hal::EdmMode::fast, hal::EdmMode::tracking, hal::EdmMode::average}) {
+    slowest_shot_s = std::max(slowest_shot_s, profile.edm.mode(mode).time_s);
+  }
+  d.measure = to_timeout(2.0 * slowest_shot_s + kMarginS);
+  d.query = to_timeout(2.0 * std::max(profile.timing.query_s, profile.timing.laser_s) + kMarginS);
+  return d;
+}
+
 }  // namespace
 
 std::variant<std::unique_ptr<Daemon>, std::string> Daemon::create(asio::io_context& io,
@@ -89,6 +110,7 @@ std::variant<std::unique_ptr<Daemon>, std::string> Daemon::create(asio::io_conte
       sim_options.station = station;
     }
     controller_config.servo = profile.servo;
+    controller_config.deadlines = deadlines_for(profile);
     auto simulator = std::make_unique<sim::SimInstrument>(io.get_executor(), shared_scene, std::move(profile),
                                                           sim_options);
     daemon->sim_ = simulator.get();

@@ -13,17 +13,13 @@
 
 #include "tachy/geometry/line_fit.hpp"
 #include "tachy/geometry/plane_fit.hpp"
+#include "tachy/geometry/ray.hpp"
 #include "tachy/geometry/statistics.hpp"
 
 namespace tachy::geometry {
 
-/// R(l) = origin + l·direction, l ≥ 0 (eqn. A.9), e.g. a back-projected view ray.
-struct Ray {
-  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
-  Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();  ///< unit length
-
-  Eigen::Vector3d at(double l_m) const { return origin + l_m * direction; }
-};
+// Rays are geometry::Ray (ray.hpp): R(l) = origin + l·direction, l ≥ 0
+// (eqn. A.9); the functions here ignore its t range.
 
 /// Two directions closer than this angle are parallel. Near it the foot
 /// points of the common perpendicular are barely determined by double
