@@ -66,6 +66,8 @@ class Session {
       std::ifstream in(global.token_file);
       std::string token;
       if (!in || !std::getline(in, token)) throw Exit{kExitUsage, "cannot read the token file " + global.token_file};
+      // Trailing blanks and a CR are not part of the token (the daemon strips them too).
+      while (!token.empty() && (token.back() == '\r' || token.back() == ' ' || token.back() == '\t')) token.pop_back();
       call("system.auth", {{"token", token}});
     }
   }

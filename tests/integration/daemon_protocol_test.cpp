@@ -161,3 +161,32 @@ TEST_CASE("a client that disconnects mid-request does not disturb others") {
   }
   CHECK(acquired);
 }
+
+TEST_CASE("after link_down the controller waits for the link and recovers by itself") {
+  DaemonFixture daemon;
+  auto client = daemon.connect();
+  expect_ok(client->call("control.acquire"));
+  expect_ok(client->call("sim.fault", {{"fault", "link_down"}}));
+  CHECK(error_code_of(client->call("instrument.measure")) == "link_down");
+  CHECK(error_code_of(client->call("instrument.angles")) == "link_down");
+  expect_ok(client->call("sim.fault", {{"fault", "none"}}));
+  // The link probe runs once a second.
+  std::string state;
+  for (int i = 0; i < 400 && state != "idle"; ++i) {
+    state = expect_ok(client->call("system.status"))["state"].get<std::string>();
+    if (state != "idle") std::this_thread::sleep_for(10ms);
+  }
+  CHECK(state == "idle");
+  CHECK(expect_ok(client->call("instrument.measure"))["d"].get<double>() > 0.0);
+}
+
+TEST_CASE("a half-closed connection gets every answer including a last line without newline") {
+  DaemonFixture daemon;
+  auto client = daemon.connect();
+  REQUIRE_FALSE(client->send_line(R"({"jsonrpc":"2.0","id":1,"method":"system.ping"})"));
+  // The second request lacks its newline: the raw socket write below adds none.
+  const std::string last = R"({"jsonrpc":"2.0","id":2,"method":"system.version"})";
+  REQUIRE(client->send_raw_and_half_close(last) == std::nullopt);
+  CHECK(nlohmann::json::parse(std::get<std::string>(client->read_line(5s)))["id"] == 1);
+  CHECK(nlohmann::json::parse(std::get<std::string>(client->read_line(5s)))["id"] == 2);
+}

@@ -81,6 +81,10 @@ std::optional<RpcFailure> Controller::apply(core::Transition transition) {
     }
     // StartMove / StartOperation: carried out by the requesting coroutine.
   }
+  if (const auto* fault = std::get_if<core::Fault>(&state_); fault && fault->waiting_for_link && !link_probe_running_) {
+    link_probe_running_ = true;
+    asio::co_spawn(executor_, probe_link(), asio::detached);
+  }
   if (!was_idle && std::holds_alternative<core::Idle>(state_)) {
     // Queued jobs start once the machine is free; posted so that the caller
     // finishes its own bookkeeping first.
@@ -222,6 +226,28 @@ asio::awaitable<void> Controller::wait_for_stop() {
   stop_waiters_.push_back(timer);
   // Woken by cancellation when the stop completes.
   co_await timer->async_wait(asio::as_tuple(asio::use_awaitable));
+}
+
+asio::awaitable<void> Controller::probe_link() {
+  // After link_down the machine waits for the link; nothing else would tell
+  // it the instrument is back, so ask once a second with the cheapest call.
+  auto alive = alive_;
+  asio::steady_timer timer(executor_);
+  while (*alive) {
+    timer.expires_after(kLinkProbeInterval);
+    auto [ec] = co_await timer.async_wait(asio::as_tuple(asio::use_awaitable));
+    if (ec || !*alive) co_return;
+    const auto* fault = std::get_if<core::Fault>(&state_);
+    if (fault == nullptr || !fault->waiting_for_link) break;
+    auto reading = co_await call_angles(instrument_, config_.deadlines.query);
+    if (!*alive) co_return;
+    if (reading) {
+      log_info("instrument link is back");
+      submit(core::LinkRestored{});
+      break;
+    }
+  }
+  link_probe_running_ = false;
 }
 
 // --- jobs -----------------------------------------------------------------

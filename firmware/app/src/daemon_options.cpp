@@ -80,7 +80,10 @@ ParseResult parse_daemon_options(const std::vector<std::string>& args) {
                  "simulator pacing: 0 = instant (virtual time), 1 = real time, 10 = ten times faster")
       ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
-  cli.add_option("--config", options.config_file, "JSON configuration file")->check(CLI::ExistingFile);
+  // A configuration file holds the same options as the command line, one
+  // `name = value` per line (TOML/INI, the long option names without "--");
+  // options given on the command line win.
+  cli.set_config("--config", "", "configuration file (TOML/INI; keys are the long option names)");
   cli.add_option("--token-file", options.token_file,
                  "file holding the token clients must present with system.auth")
       ->check(CLI::ExistingFile);

@@ -153,7 +153,9 @@ asio::awaitable<void> Session::read_loop() {
   while (!closed_) {
     auto [ec, n] = co_await socket_.async_read_some(asio::buffer(buffer), asio::as_tuple(asio::use_awaitable));
     if (ec == asio::error::eof) {
-      // The client will send nothing more; answer what it sent, then close.
+      // The client will send nothing more; answer what it sent (a last line
+      // without its newline included), then close.
+      if (auto last = framer_.finish()) on_framer_event(std::move(*last));
       input_closed_ = true;
       close_if_drained();
       co_return;
@@ -165,30 +167,41 @@ asio::awaitable<void> Session::read_loop() {
     last_received_ = std::chrono::steady_clock::now();
     events.clear();
     framer_.feed(std::string_view(buffer.data(), n), events);
-    for (auto& event : events) {
-      if (auto* too_long = std::get_if<protocol::LineTooLong>(&event)) {
-        send(protocol::serialise(protocol::make_line_too_long(framer_.max_line_bytes(), too_long->discarded_bytes)));
-        continue;
-      }
-      if (in_flight_ >= server_.config().limits.max_requests_in_flight) {
-        send(protocol::serialise(protocol::make_error(
-            nullptr, AppError::too_many_requests,
-            fmt::format("at most {} requests may be in flight on one connection; wait for answers",
-                        server_.config().limits.max_requests_in_flight))));
-        continue;
-      }
-      ++in_flight_;
-      protocol::ParsedLine parsed = protocol::parse_line(std::get<std::string>(event));
-      if (is_immediate(parsed)) {
-        asio::co_spawn(
-            socket_.get_executor(),
-            [self, parsed = std::move(parsed)]() mutable { return self->handle_parsed(std::move(parsed)); },
-            asio::detached);
-      } else {
-        pending_.push_back(std::move(parsed));
-        pending_signal_.cancel_one();
-      }
+    for (auto& event : events) on_framer_event(std::move(event));
+  }
+}
+
+void Session::on_framer_event(protocol::FramerEvent event) {
+  if (auto* too_long = std::get_if<protocol::LineTooLong>(&event)) {
+    send(protocol::serialise(protocol::make_line_too_long(framer_.max_line_bytes(), too_long->discarded_bytes)));
+    return;
+  }
+  protocol::ParsedLine parsed = protocol::parse_line(std::get<std::string>(event));
+  if (in_flight_ >= server_.config().limits.max_requests_in_flight) {
+    // Refuse each request of the line with its own id; notifications get no
+    // answer, as JSON-RPC demands.
+    std::vector<nlohmann::json> refusals;
+    for (const auto& item : parsed.items) {
+      const auto* request = std::get_if<protocol::Request>(&item);
+      if (request == nullptr || request->is_notification()) continue;
+      refusals.push_back(protocol::make_error(
+          *request->id, AppError::too_many_requests,
+          fmt::format("at most {} requests may be in flight on one connection; wait for answers",
+                      server_.config().limits.max_requests_in_flight)));
     }
+    if (auto reply = protocol::assemble_reply(parsed.batch, std::move(refusals))) send(protocol::serialise(*reply));
+    return;
+  }
+  ++in_flight_;
+  if (is_immediate(parsed)) {
+    auto self = shared_from_this();
+    asio::co_spawn(
+        socket_.get_executor(),
+        [self, parsed = std::move(parsed)]() mutable { return self->handle_parsed(std::move(parsed)); },
+        asio::detached);
+  } else {
+    pending_.push_back(std::move(parsed));
+    pending_signal_.cancel_one();
   }
 }
 

@@ -60,6 +60,14 @@ std::optional<TransportError> Client::send_line(const std::string& line) {
   return std::nullopt;
 }
 
+std::optional<TransportError> Client::send_raw_and_half_close(const std::string& bytes) {
+  boost::system::error_code ec;
+  asio::write(socket_, asio::buffer(bytes), ec);
+  if (!ec) socket_.shutdown(tcp::socket::shutdown_send, ec);
+  if (ec) return TransportError{"send failed: " + ec.message()};
+  return std::nullopt;
+}
+
 std::variant<std::string, TransportError> Client::read_line(Duration timeout) {
   return read_line_until(std::chrono::steady_clock::now() + timeout);
 }

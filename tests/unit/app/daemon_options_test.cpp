@@ -3,6 +3,9 @@
 
 #include <doctest/doctest.h>
 
+#include <filesystem>
+#include <fstream>
+
 using namespace tachy::app;
 
 TEST_CASE("defaults: loopback 7870, simulated lab instrument") {
@@ -53,4 +56,28 @@ TEST_CASE("listen address parsing") {
   CHECK_FALSE(parse_listen_address("::1:7870"));
   CHECK_FALSE(parse_listen_address("host:"));
   CHECK_FALSE(parse_listen_address("host:-1"));
+}
+
+TEST_CASE("a configuration file sets options and the command line wins") {
+  const auto path = std::filesystem::temp_directory_path() / "tachyd-options-test.toml";
+  {
+    std::ofstream out(path);
+    out << "scene = \"planar\"\nseed = 42\nlisten = \"127.0.0.1:9100\"\n";
+  }
+  const auto parsed = parse_daemon_options({"--config", path.string(), "--seed", "7"});
+  std::filesystem::remove(path);
+  REQUIRE(std::holds_alternative<DaemonOptions>(parsed));
+  const auto& o = std::get<DaemonOptions>(parsed);
+  CHECK(o.scene == "planar");
+  CHECK(o.listen.port == 9100);
+  CHECK(o.seed == 7);
+}
+
+TEST_CASE("station option") {
+  CHECK(parse_station("1,2,3")->z_m == 3.0);
+  CHECK(parse_station("1,2,3,0.5")->heading_rad == 0.5);
+  CHECK_FALSE(parse_station("1,2"));
+  CHECK_FALSE(parse_station("1,2,x"));
+  CHECK_FALSE(parse_station("1,2,3,4,5"));
+  CHECK_FALSE(parse_station("1,,3"));
 }

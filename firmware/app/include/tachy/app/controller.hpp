@@ -111,6 +111,7 @@ class Controller {
   boost::asio::awaitable<void> stop_instrument();
   boost::asio::awaitable<void> wait_for_stop();
   boost::asio::awaitable<void> stream_angles();
+  boost::asio::awaitable<void> probe_link();
   /// Journals a shot, publishes it, and returns the protocol object.
   std::variant<nlohmann::json, protocol::RpcFailure> record(const hal::Measurement& m,
                                                             std::optional<core::JobId> job);
@@ -131,6 +132,8 @@ class Controller {
   std::optional<core::Direction> last_pointing_;
   std::optional<hal::InstrumentInfo> cached_info_;
   bool stop_in_flight_ = false;
+  bool link_probe_running_ = false;
+  static constexpr std::chrono::seconds kLinkProbeInterval{1};
   std::vector<std::shared_ptr<boost::asio::steady_timer>> stop_waiters_;
   double angles_rate_hz_ = 0.0;
   std::shared_ptr<boost::asio::steady_timer> angles_timer_;

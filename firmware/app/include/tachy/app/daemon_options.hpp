@@ -36,7 +36,6 @@ struct DaemonOptions {
   double time_scale = 0.0;            ///< simulator pacing: 0 instant, 1 real time
   std::string journal_dir = "tachy-journal";
   std::string station_name = "station";  ///< names the journal file <journal>/<name>.jsonl
-  std::optional<std::string> config_file;
   std::optional<std::string> token_file;
 };
 

@@ -31,7 +31,7 @@ struct SessionLimits {
   /// are dropped (and counted); a response that does not fit closes the
   /// connection, since the client no longer reads its answers.
   std::size_t max_queued_bytes = 4 * 1024 * 1024;
-  std::size_t max_requests_in_flight = 32;  ///< per connection; more answer busy
+  std::size_t max_requests_in_flight = 32;  ///< per connection; more answer too_many_requests
   std::chrono::seconds idle_timeout{300};   ///< no bytes received → closed (subscribers exempt)
 };
 

@@ -63,6 +63,7 @@ class Session final : public std::enable_shared_from_this<Session>, public Event
   boost::asio::awaitable<void> write_loop();
   boost::asio::awaitable<void> idle_watchdog();
   boost::asio::awaitable<void> request_worker();
+  void on_framer_event(protocol::FramerEvent event);
   boost::asio::awaitable<void> handle_parsed(protocol::ParsedLine parsed);
   bool is_immediate(const protocol::ParsedLine& parsed) const;
   void close_if_drained();

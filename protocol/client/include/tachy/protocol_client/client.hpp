@@ -56,6 +56,9 @@ class Client {
   /// one line in.
   std::optional<TransportError> send_line(const std::string& line);
   std::variant<std::string, TransportError> read_line(Duration timeout);
+  /// Sends bytes as they are (no newline added) and shuts the sending side
+  /// down, as `nc -q` does at the end of its input.
+  std::optional<TransportError> send_raw_and_half_close(const std::string& bytes);
 
   bool connected() const { return socket_.is_open(); }
 
