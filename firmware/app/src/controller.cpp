@@ -26,9 +26,12 @@ using protocol::RpcFailure;
 
 namespace {
 
+/// "YYYY-MM-DDTHH:MM:SS.mmmZ" (fmt 9 prints time points to the second only).
 std::string utc_now_iso8601() {
   const auto now = std::chrono::time_point_cast<std::chrono::milliseconds>(std::chrono::system_clock::now());
-  return fmt::format("{:%Y-%m-%dT%H:%M:%S}Z", now);
+  const auto seconds = std::chrono::time_point_cast<std::chrono::seconds>(now);
+  const auto millis = (now - seconds).count();
+  return fmt::format("{:%Y-%m-%dT%H:%M:%S}.{:03d}Z", seconds, millis);
 }
 
 double seconds(std::chrono::duration<double> d) { return d.count(); }
