@@ -94,13 +94,14 @@ FitResult<CircleFit> fit_circle(std::span<const Eigen::Vector3d> points, const C
   uv /= k;
 
   // Eqns. 3.10–3.12: 2u·c₁ + 2v·c₂ + k₃ = u² + v², solved by SVD.
-  Eigen::MatrixX3d a(n, 3);
+  // Dynamic columns: Eigen computes thin U and V only for those.
+  Eigen::MatrixXd a(n, 3);
   Eigen::VectorXd b(n);
   for (Eigen::Index i = 0; i < n; ++i) {
     a.row(i) << 2.0 * uv(i, 0), 2.0 * uv(i, 1), 1.0;
     b(i) = uv.row(i).squaredNorm();
   }
-  const Eigen::JacobiSVD<Eigen::MatrixX3d> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const Eigen::Vector3d s = svd.singularValues();
   if (s(2) <= kDegenerateSpreadRatio * s(0)) {
     return FitError{FitErrc::kCollinearPoints,

@@ -58,7 +58,11 @@ FitResult<PrincipalAxes> principal_axes(std::span<const Eigen::Vector3d> points,
   out.centroid = centroid;
   out.axes = svd.matrixV();
   if (out.axes.determinant() < 0.0) out.axes.col(2) = -out.axes.col(2);  // eqn. 3.7
-  out.singular_values_m = svd.singularValues() * k;
+  // Fewer than three points have fewer than three singular values; the
+  // missing ones are zero (no spread along those axes).
+  const auto& sigma = svd.singularValues();
+  out.singular_values_m.setZero();
+  out.singular_values_m.head(sigma.size()) = sigma * k;
   return out;
 }
 
