@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <optional>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -192,23 +193,27 @@ Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen:
     return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
   }
 
-  // Face region: va, vb, vc are proportional to the barycentrics. Their sum is
-  // the squared doubled area; for a (numerically) degenerate triangle the face
-  // region is empty and the nearest edge is the answer.
+  // Face region: va, vb, vc are proportional to the barycentrics; their sum
+  // is |ab × ac|². For a sliver triangle the sum is tiny against |ab|²·|ac|²,
+  // the barycentrics lose their precision and the projection can land far
+  // outside the triangle, so there the nearest of the face projection (when it
+  // is inside) and the three edges is taken.
   const double sum = va + vb + vc;
-  if (!(sum > 0.0)) {
-    const Eigen::Vector3d candidates[3] = {closest_point_on_segment(p, a, b),
-                                           closest_point_on_segment(p, b, c),
-                                           closest_point_on_segment(p, c, a)};
-    const Eigen::Vector3d* best = &candidates[0];
-    for (const auto& q : candidates) {
-      if ((q - p).squaredNorm() < (*best - p).squaredNorm()) best = &q;
-    }
-    return *best;
+  const double scale = ab.squaredNorm() * ac.squaredNorm();
+  std::optional<Eigen::Vector3d> face;
+  if (sum > 0.0) {
+    const double v = vb / sum;
+    const double w = vc / sum;
+    if (v >= 0.0 && w >= 0.0 && v + w <= 1.0) face = a + v * ab + w * ac;
   }
-  const double v = vb / sum;
-  const double w = vc / sum;
-  return a + v * ab + w * ac;
+  if (face && sum > 1e-6 * scale) return *face;
+  const Eigen::Vector3d candidates[4] = {closest_point_on_segment(p, a, b), closest_point_on_segment(p, b, c),
+                                         closest_point_on_segment(p, c, a), face.value_or(a)};
+  const Eigen::Vector3d* best = &candidates[0];
+  for (const auto& q : candidates) {
+    if ((q - p).squaredNorm() < (*best - p).squaredNorm()) best = &q;
+  }
+  return *best;
 }
 
 Bvh::Bvh(const TriangleMesh& mesh, const BvhOptions& options) {
