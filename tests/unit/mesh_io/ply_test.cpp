@@ -3,6 +3,8 @@
 
 #include <doctest/doctest.h>
 
+#include <limits>
+
 #include <fstream>
 #include <sstream>
 
@@ -86,7 +88,7 @@ TEST_CASE("PLY counts are checked against the limits and the data size before al
       "property float z\nend_header\n";
   CHECK(contains(error_of(mesh_io::parse_ply(huge)), "more than the limit"));
   mesh_io::ParseLimits limits;
-  limits.max_vertices = 5'000'000'000;
+  limits.max_vertices = std::numeric_limits<std::size_t>::max();  // beyond the declared count on 32-bit too
   CHECK(contains(error_of(mesh_io::parse_ply(huge + std::string(100, '\0'), {}, limits)),
                  "declares 4000000000 instances, more than the 100 bytes"));
   // An element without properties takes no data, however many it declares.
