@@ -53,7 +53,8 @@ Controller::Controller(asio::any_io_executor executor, hal::Instrument& instrume
 Controller::~Controller() {
   *alive_ = false;
   if (angles_timer_) angles_timer_->cancel();
-  for (auto& waiter : stop_waiters_) waiter->cancel();
+  notify_all(stop_waiters_);
+  notify_all(stream_waiters_);
 }
 
 double Controller::instrument_now_s() const {
@@ -80,7 +81,7 @@ std::optional<RpcFailure> Controller::apply(core::Transition transition) {
     } else if (const auto* cancel = std::get_if<core::CancelJob>(&effect)) {
       if (auto it = job_plans_.find(cancel->job_id); it != job_plans_.end()) it->second.cancel_requested = true;
     } else if (const auto* start = std::get_if<core::StartJob>(&effect)) {
-      asio::co_spawn(executor_, run_scan(start->job_id), asio::detached);
+      asio::co_spawn(executor_, run_job(start->job_id), asio::detached);
     }
     // StartMove / StartOperation: carried out by the requesting coroutine.
   }
@@ -115,6 +116,7 @@ asio::awaitable<Outcome> Controller::info() {
   // the instrument is free, and answer from the cache afterwards (so info
   // works during jobs without competing for the instrument).
   if (!cached_info_) {
+    co_await settle();
     if (!std::holds_alternative<core::Idle>(state_)) {
       co_return RpcFailure::app(AppError::busy, "the instrument identity is read once it is idle",
                                 {{"state", core::state_name(state_)}});
@@ -139,6 +141,11 @@ asio::awaitable<Outcome> Controller::info() {
 }
 
 asio::awaitable<Outcome> Controller::angles() {
+  co_await settle();
+  co_return co_await read_angles();
+}
+
+asio::awaitable<Outcome> Controller::read_angles() {
   if (auto rejected = submit(core::OperationRequested{"angles"})) co_return *rejected;
   auto result = co_await call_angles(instrument_, config_.deadlines.query);
   if (!result) {
@@ -151,6 +158,7 @@ asio::awaitable<Outcome> Controller::angles() {
 }
 
 asio::awaitable<Outcome> Controller::move(double hz_rad, double v_rad) {
+  co_await settle();
   if (auto rejected = submit(core::MoveRequested{hz_rad, v_rad})) co_return *rejected;
   auto result = co_await call_move_to(instrument_, hz_rad, v_rad, config_.deadlines.move);
   if (!result) {
@@ -166,6 +174,7 @@ asio::awaitable<Outcome> Controller::move(double hz_rad, double v_rad) {
 }
 
 asio::awaitable<Outcome> Controller::measure(hal::EdmMode mode) {
+  co_await settle();
   if (auto rejected = submit(core::OperationRequested{"measure"})) co_return *rejected;
   auto result = co_await call_measure(instrument_, mode, config_.deadlines.measure);
   if (!result) {
@@ -180,6 +189,7 @@ asio::awaitable<Outcome> Controller::measure(hal::EdmMode mode) {
 }
 
 asio::awaitable<Outcome> Controller::laser(bool on) {
+  co_await settle();
   if (auto rejected = submit(core::OperationRequested{"laser"})) co_return *rejected;
   auto result = co_await call_laser(instrument_, on, config_.deadlines.query);
   if (!result) {
@@ -218,17 +228,37 @@ asio::awaitable<void> Controller::stop_instrument() {
     if (!result) log_warning("stop reported {}: {}", hal::to_string(result.error().code), result.error().message);
     submit(core::StopCompleted{});
   }
-  auto waiters = std::move(stop_waiters_);
-  stop_waiters_.clear();
-  for (auto& waiter : waiters) waiter->cancel();
+  notify_all(stop_waiters_);
 }
 
 asio::awaitable<void> Controller::wait_for_stop() {
-  if (!stop_in_flight_) co_return;
+  if (stop_in_flight_) co_await wait_on(stop_waiters_);
+}
+
+asio::awaitable<void> Controller::settle() {
+  auto alive = alive_;
+  // Each wait ends when what it waits for completed; loop because a new
+  // stream reading may have started meanwhile.
+  while (*alive && (stop_in_flight_ || stream_reading_)) {
+    if (stop_in_flight_) {
+      co_await wait_on(stop_waiters_);
+    } else {
+      co_await wait_on(stream_waiters_);
+    }
+  }
+}
+
+asio::awaitable<void> Controller::wait_on(std::vector<std::shared_ptr<asio::steady_timer>>& waiters) {
   auto timer = std::make_shared<asio::steady_timer>(executor_, asio::steady_timer::time_point::max());
-  stop_waiters_.push_back(timer);
-  // Woken by cancellation when the stop completes.
+  waiters.push_back(timer);
+  // Woken by cancellation (notify_all).
   co_await timer->async_wait(asio::as_tuple(asio::use_awaitable));
+}
+
+void Controller::notify_all(std::vector<std::shared_ptr<asio::steady_timer>>& waiters) {
+  auto woken = std::move(waiters);
+  waiters.clear();
+  for (auto& waiter : woken) waiter->cancel();
 }
 
 asio::awaitable<void> Controller::probe_link() {
@@ -255,19 +285,23 @@ asio::awaitable<void> Controller::probe_link() {
 
 // --- jobs -----------------------------------------------------------------
 
-Outcome Controller::submit_scan(std::string kind, nlohmann::json params, ScanPlan plan) {
-  const std::size_t total = plan.path.size();
-  const auto id = jobs_.enqueue(kind, std::move(params), total);
+Outcome Controller::submit_job(std::string kind, nlohmann::json params, std::size_t total_steps, JobBody body) {
+  const auto id = jobs_.enqueue(kind, std::move(params), total_steps);
   if (!id) {
     return RpcFailure::app(AppError::busy, fmt::format("the job queue is full ({} jobs wait already)",
                                                        core::JobTable::kMaxQueuedJobs));
   }
-  job_plans_.emplace(*id, RunningJob{std::move(plan), false});
+  job_plans_.emplace(*id, RunningJob{std::move(body), false});
   if (const auto* job = jobs_.find(*id)) publish_progress(*job);
   asio::post(executor_, [this, alive = alive_] {
     if (*alive) start_next_job();
   });
-  return nlohmann::json{{"job_id", *id}, {"kind", kind}, {"total", total}};
+  return nlohmann::json{{"job_id", *id}, {"kind", kind}, {"total", total_steps}};
+}
+
+Outcome Controller::submit_scan(std::string kind, nlohmann::json params, ScanPlan plan) {
+  const std::size_t total = plan.path.size();
+  return submit_job(std::move(kind), std::move(params), total, scan_job_body(std::move(plan)));
 }
 
 Outcome Controller::cancel_job(core::JobId id) {
@@ -287,89 +321,37 @@ Outcome Controller::cancel_job(core::JobId id) {
   return core::job_status_json(*job);  // already finished: nothing to do
 }
 
-asio::awaitable<void> Controller::run_scan(core::JobId id) {
+asio::awaitable<void> Controller::run_job(core::JobId id) {
   auto alive = alive_;
   auto plan_it = job_plans_.find(id);
   if (plan_it == job_plans_.end()) co_return;
   const std::string kind = jobs_.find(id)->kind;
-  const double started_s = instrument_now_s();
-  nlohmann::json points = nlohmann::json::array();
-  std::optional<hal::Error> fault;
+  // The body is moved out: the map entry only carries the cancel flag while it runs.
+  JobBody body = std::move(plan_it->second.body);
+  JobContext context(*this, id, alive);
+  JobOutcome outcome = co_await body(context);
+  if (!*alive) co_return;
+
   core::JobState final_state = core::JobState::done;
-  std::string error_code;
+  std::optional<std::string> error_code;
   std::string error_message;
-  const auto& path = plan_it->second.plan.path;
-  const hal::EdmMode mode = plan_it->second.plan.mode;
-
-  for (std::size_t i = 0; i < path.size(); ++i) {
-    if (plan_it->second.cancel_requested) {
-      final_state = core::JobState::cancelled;
-      break;
-    }
-    auto moved = co_await call_move_to(instrument_, path[i].hz_rad, path[i].v_rad, config_.deadlines.move);
-    if (!*alive) co_return;
-    plan_it = job_plans_.find(id);
-    std::optional<hal::Error> failure;
-    if (!moved) {
-      failure = moved.error();
-    } else {
-      last_pointing_ = core::Direction{moved->reached.hz_rad, moved->reached.v_rad};
-      auto shot = co_await call_measure(instrument_, mode, config_.deadlines.measure);
-      if (!*alive) co_return;
-      plan_it = job_plans_.find(id);
-      if (shot) {
-        auto recorded = record(shot.value(), id);
-        if (auto* journal_failure = std::get_if<RpcFailure>(&recorded)) {
-          final_state = core::JobState::failed;
-          error_code = "journal_error";
-          error_message = journal_failure->message;
-          break;
-        }
-        auto point = std::get<nlohmann::json>(std::move(recorded));
-        point["index"] = i;
-        points.push_back(std::move(point));
-      } else {
-        failure = shot.error();
-      }
-    }
-    if (failure) {
-      if (failure->code == hal::ErrorCode::cancelled || plan_it->second.cancel_requested) {
-        final_state = core::JobState::cancelled;
-        break;
-      }
-      if (core::is_fault(failure->code)) {
-        fault = failure;
-        final_state = core::JobState::failed;
-        error_code = std::string{protocol::info(app_error_from(failure->code)).code};
-        error_message = failure->message;
-        break;
-      }
-      // A miss (no_target into open sky, out_of_range) is part of the scan's
-      // result, not its end.
-      points.push_back({{"index", i},
-                        {"hz", path[i].hz_rad},
-                        {"v", path[i].v_rad},
-                        {"error", {{"code", protocol::info(app_error_from(failure->code)).code},
-                                   {"message", failure->message}}}});
-    }
-    jobs_.progress(id, i + 1, instrument_now_s() - started_s);
-    publish_progress(*jobs_.find(id));
+  nlohmann::json result = nlohmann::json::object();
+  if (auto* value = std::get_if<nlohmann::json>(&outcome)) result = std::move(*value);
+  const JobError* failure = context.ended() ? &*context.ended() : std::get_if<JobError>(&outcome);
+  if (failure != nullptr) {
+    final_state = failure->code == "cancelled" ? core::JobState::cancelled : core::JobState::failed;
+    error_code = failure->code;
+    error_message = failure->message;
+    if (!failure->data.empty()) result["error_data"] = failure->data;
   }
-
-  nlohmann::json result = plan_it->second.plan.extra_result;
-  result["points"] = std::move(points);
-  result["instrument_time_s"] = instrument_now_s() - started_s;
-  result["planned"] = path.size();
-  if (final_state == core::JobState::cancelled) {
-    error_code = "cancelled";
-    error_message = "stopped";
+  if (result.is_object() && !result.contains("instrument_time_s")) {
+    result["instrument_time_s"] = context.instrument_time_s();
   }
-  jobs_.finish(id, final_state, std::move(result),
-               error_code.empty() ? std::nullopt : std::optional<std::string>{error_code}, error_message);
+  jobs_.finish(id, final_state, std::move(result), error_code, error_message);
   job_plans_.erase(id);
   publish_progress(*jobs_.find(id));
   log_info("job {} ({}) {}", id, kind, core::to_string(final_state));
-  submit(core::JobEnded{id, fault});
+  submit(core::JobEnded{id, context.fault()});
 }
 
 // --- measurements and events ---------------------------------------------
@@ -462,9 +444,12 @@ asio::awaitable<void> Controller::stream_angles() {
   while (*alive && angles_rate_hz_ > 0.0) {
     // Readings need the instrument, so they are taken only while it is idle;
     // during moves and jobs the stream pauses rather than queueing requests.
-    if (std::holds_alternative<core::Idle>(state_) && events_.has_subscribers(Topic::angles)) {
-      auto reading = co_await angles();
+    if (std::holds_alternative<core::Idle>(state_) && !stop_in_flight_ && events_.has_subscribers(Topic::angles)) {
+      stream_reading_ = true;
+      auto reading = co_await read_angles();
       if (!*alive) co_return;
+      stream_reading_ = false;
+      notify_all(stream_waiters_);
       if (auto* value = std::get_if<nlohmann::json>(&reading)) events_.publish(Topic::angles, std::move(*value));
     }
     next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(

@@ -22,6 +22,8 @@
 #include <vector>
 
 #include "tachy/app/event_bus.hpp"
+#include "tachy/app/job_context.hpp"
+#include "tachy/app/scan_job.hpp"
 #include "tachy/core/job_table.hpp"
 #include "tachy/core/journal_record.hpp"
 #include "tachy/core/pointing_cost.hpp"
@@ -52,13 +54,6 @@ struct ControllerConfig {
 /// The controller tells no client about a measurement before this returned.
 using JournalAppend = std::function<std::variant<std::uint64_t, std::string>(core::JournalRecord)>;
 
-/// A scan: the directions to visit in order, and how to shoot at each.
-struct ScanPlan {
-  std::vector<core::Direction> path;
-  hal::EdmMode mode = hal::EdmMode::standard;
-  nlohmann::json extra_result = nlohmann::json::object();  ///< merged into job.result
-};
-
 class Controller {
  public:
   Controller(boost::asio::any_io_executor executor, hal::Instrument& instrument, EventBus& events,
@@ -77,7 +72,10 @@ class Controller {
   /// once the instrument confirmed the stop.
   boost::asio::awaitable<protocol::Outcome> stop();
 
-  /// Queues a scan job and answers {job_id} at once.
+  /// Queues a job and answers {job_id, kind, total} at once; `body` runs once
+  /// the instrument is free (jobs run one at a time, in order).
+  protocol::Outcome submit_job(std::string kind, nlohmann::json params, std::size_t total_steps, JobBody body);
+  /// A job that measures a fixed path of directions (scan.*).
   protocol::Outcome submit_scan(std::string kind, nlohmann::json params, ScanPlan plan);
   protocol::Outcome cancel_job(core::JobId id);
   const core::JobTable& jobs() const { return jobs_; }
@@ -97,8 +95,10 @@ class Controller {
   void set_angles_rate(double rate_hz);
 
  private:
+  friend class JobContext;
+
   struct RunningJob {
-    ScanPlan plan;
+    JobBody body;
     bool cancel_requested = false;
   };
 
@@ -107,9 +107,18 @@ class Controller {
   std::optional<protocol::RpcFailure> apply(core::Transition transition);
   std::optional<protocol::RpcFailure> submit(const core::Event& event);
   void start_next_job();
-  boost::asio::awaitable<void> run_scan(core::JobId id);
+  boost::asio::awaitable<void> run_job(core::JobId id);
+  /// One encoder reading through the state machine (angles() without settle()).
+  boost::asio::awaitable<protocol::Outcome> read_angles();
   boost::asio::awaitable<void> stop_instrument();
   boost::asio::awaitable<void> wait_for_stop();
+  /// Waits until no stop and no angles-stream reading is in flight, so that a
+  /// command sent after instrument.stop, or racing a stream reading, runs
+  /// after it instead of answering busy.
+  boost::asio::awaitable<void> settle();
+  /// Suspends until notify_all(waiters) (a timer that never expires, woken by cancel).
+  boost::asio::awaitable<void> wait_on(std::vector<std::shared_ptr<boost::asio::steady_timer>>& waiters);
+  static void notify_all(std::vector<std::shared_ptr<boost::asio::steady_timer>>& waiters);
   boost::asio::awaitable<void> stream_angles();
   boost::asio::awaitable<void> probe_link();
   /// Journals a shot, publishes it, and returns the protocol object.
@@ -135,6 +144,8 @@ class Controller {
   bool link_probe_running_ = false;
   static constexpr std::chrono::seconds kLinkProbeInterval{1};
   std::vector<std::shared_ptr<boost::asio::steady_timer>> stop_waiters_;
+  bool stream_reading_ = false;
+  std::vector<std::shared_ptr<boost::asio::steady_timer>> stream_waiters_;
   double angles_rate_hz_ = 0.0;
   std::shared_ptr<boost::asio::steady_timer> angles_timer_;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);

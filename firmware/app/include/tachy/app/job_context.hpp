@@ -1,0 +1,103 @@
+// SPDX-License-Identifier: Apache-2.0
+// What a job's body can do. A job (a scan, a corner measurement, a
+// registration, a calibration) is a coroutine the controller runs once the
+// state machine let it start; it reaches the instrument only through this
+// context, so every operation is journalled, counted and cancellable the same
+// way whatever the job is.
+//
+// Ending: a stop or job.cancel, an instrument fault (link down, motor error,
+// timeout) or a journal failure sets ended(). The body should then co_return
+// promptly; the job ends with that error whatever the body returns (a JSON
+// result returned anyway is kept as the partial result). A failed step that
+// is not terminal — no_target, out_of_range — leaves ended() empty: the body
+// decides whether it is part of its result or its end.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <boost/asio/awaitable.hpp>
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <variant>
+
+#include <nlohmann/json.hpp>
+
+#include "tachy/core/job_table.hpp"
+#include "tachy/core/pointing_cost.hpp"
+#include "tachy/hal/instrument.hpp"
+
+namespace tachy::app {
+
+class Controller;
+
+/// Why a job failed: a stable code (error.data.code of the protocol), a
+/// message for people, and optional details.
+struct JobError {
+  std::string code;
+  std::string message;
+  nlohmann::json data = nlohmann::json::object();
+};
+
+/// The job's result, or why it failed.
+using JobOutcome = std::variant<nlohmann::json, JobError>;
+
+/// A shot as the instrument gave it, and as it was journalled and published.
+struct RecordedShot {
+  hal::Measurement raw;
+  nlohmann::json json;  ///< the measurement object of the protocol (with its journal id)
+};
+
+class JobContext {
+ public:
+  JobContext(Controller& controller, core::JobId id, std::shared_ptr<bool> controller_alive);
+  JobContext(const JobContext&) = delete;
+  JobContext& operator=(const JobContext&) = delete;
+
+  boost::asio::awaitable<hal::Result<hal::MoveResult>> move(core::Direction direction);
+  /// One shot along the current pointing, journalled (with the job id) before it returns.
+  boost::asio::awaitable<hal::Result<RecordedShot>> measure(hal::EdmMode mode);
+  boost::asio::awaitable<hal::Result<RecordedShot>> move_and_measure(core::Direction direction, hal::EdmMode mode);
+  boost::asio::awaitable<hal::Result<hal::CameraImage>> capture();
+  /// The instrument's identity (read once per daemon, then cached).
+  boost::asio::awaitable<hal::Result<hal::InstrumentInfo>> info();
+
+  /// Records progress and publishes event.progress; `total` may change as an
+  /// adaptive job learns how much is left.
+  void progress(std::size_t step, std::size_t total);
+
+  /// Set once the job must end; see the file comment.
+  const std::optional<JobError>& ended() const { return ended_; }
+  /// The instrument fault that ended the job, if one did (the machine then
+  /// goes to fault instead of idle).
+  const std::optional<hal::Error>& fault() const { return fault_; }
+
+  core::JobId id() const { return id_; }
+  /// Instrument time since the job started.
+  double instrument_time_s() const;
+  const hal::ServoModel& servo() const;
+  /// T_cad_instrument once the station is registered.
+  std::optional<Eigen::Isometry3d> station_pose() const;
+  /// Applies a registration result: later measurements also carry CAD coordinates.
+  void set_station_pose(std::optional<Eigen::Isometry3d> T_cad_instrument);
+
+ private:
+  /// Ends the job when `error` is terminal (cancelled or an instrument fault);
+  /// returns it unchanged either way.
+  hal::Error classify(hal::Error error);
+  /// The error a step returns without touching the instrument once the job
+  /// has ended (or the daemon is shutting down).
+  std::optional<hal::Error> refuse_if_ended();
+
+  Controller& controller_;
+  core::JobId id_;
+  std::shared_ptr<bool> alive_;
+  double started_s_ = 0.0;
+  std::optional<JobError> ended_;
+  std::optional<hal::Error> fault_;
+};
+
+using JobBody = std::function<boost::asio::awaitable<JobOutcome>(JobContext&)>;
+
+}  // namespace tachy::app
