@@ -5,8 +5,10 @@ add_executable(tachyctl tachyctl/main.cpp)
 target_link_libraries(tachyctl PRIVATE tachy::protocol_client CLI11::CLI11 tachy::fmt)
 tachy_set_warnings(tachyctl)
 
-add_executable(tachy-lab tachy_lab/main.cpp)
-target_link_libraries(tachy-lab PRIVATE tachy::core tachy::sim_hal CLI11::CLI11 tachy::fmt)
+# Each experiment is one file in tachy_lab/ that registers itself (lab_command.hpp).
+file(GLOB tachy_lab_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tachy_lab/*.cpp)
+add_executable(tachy-lab ${tachy_lab_sources})
+target_link_libraries(tachy-lab PRIVATE tachy::app tachy::core tachy::sim_hal tachy::mesh_io CLI11::CLI11 tachy::fmt)
 tachy_set_warnings(tachy-lab)
 
 add_executable(tachy-geocom-sim tachy_geocom_sim/main.cpp)
