@@ -50,3 +50,15 @@ foreach(source ${integration_sources})
   tachy_add_test(${source} ${tachy_integration})
 endforeach()
 
+
+# System tests run the real binaries as child processes, so they are built for
+# the host only (a cross build's test would have to exec a foreign binary).
+if(NOT CMAKE_CROSSCOMPILING)
+  file(GLOB system_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/system/*_test.cpp)
+  foreach(source ${system_sources})
+    tachy_add_test(${source} tachy::app tachy::protocol_client)
+    get_filename_component(stem ${source} NAME_WE)
+    target_compile_definitions(system_${stem} PRIVATE TACHY_TACHYD_PATH="$<TARGET_FILE:tachyd>")
+    add_dependencies(system_${stem} tachyd)
+  endforeach()
+endif()
