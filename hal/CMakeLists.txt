@@ -3,3 +3,4 @@
 # which consumes the measurement and error types, stays pure; implementations
 # (sim_hal, hal/geocom) bring their own I/O.
 tachy_library(hal DEPS tachy::fmt)
+add_subdirectory(geocom/codec)

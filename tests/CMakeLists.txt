@@ -9,6 +9,7 @@ target_link_libraries(tachy_test_main PUBLIC doctest::doctest)
 
 set(tachy_unit_geometry tachy::geometry)
 set(tachy_unit_hal tachy::hal)
+set(tachy_unit_geocom_codec tachy::geocom_codec)
 set(tachy_unit_core tachy::core)
 set(tachy_unit_protocol tachy::protocol)
 set(tachy_unit_sim_hal tachy::sim_hal)
@@ -49,6 +50,10 @@ file(GLOB integration_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/inte
 foreach(source ${integration_sources})
   tachy_add_test(${source} ${tachy_integration})
 endforeach()
+# Tests that start a program as a child process need it built first.
+if(TARGET sim_hal_geocom_sim_cli_test)
+  add_dependencies(sim_hal_geocom_sim_cli_test tachy-geocom-sim)
+endif()
 
 
 # System tests run the real binaries as child processes, so they are built for
