@@ -1,9 +1,7 @@
 # SPDX-License-Identifier: Apache-2.0
 # Programs for the host beside the instrument.
 
-add_executable(tachyctl tachyctl/main.cpp)
-target_link_libraries(tachyctl PRIVATE tachy::protocol_client CLI11::CLI11 tachy::fmt)
-tachy_set_warnings(tachyctl)
+add_subdirectory(tachyctl)
 
 # Each experiment is one file in tachy_lab/ that registers itself (lab_command.hpp).
 file(GLOB tachy_lab_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tachy_lab/*.cpp)

@@ -13,6 +13,7 @@ set(tachy_unit_geocom_codec tachy::geocom_codec)
 set(tachy_unit_core tachy::core)
 set(tachy_unit_protocol tachy::protocol)
 set(tachy_unit_sim_hal tachy::sim_hal)
+set(tachy_unit_geocom tachy::geocom tachy::sim_hal)
 set(tachy_unit_mesh_io tachy::mesh_io)
 set(tachy_unit_app tachy::app)
 set(tachy_integration tachy::app tachy::protocol_client)
@@ -54,6 +55,10 @@ endforeach()
 if(TARGET sim_hal_geocom_sim_cli_test)
   add_dependencies(sim_hal_geocom_sim_cli_test tachy-geocom-sim)
 endif()
+# tachyctl's commands run in-process against the fixture daemon.
+if(TARGET integration_tachyctl_test)
+  target_link_libraries(integration_tachyctl_test PRIVATE tachyctl_cli)
+endif()
 
 
 # System tests run the real binaries as child processes, so they are built for
@@ -67,3 +72,22 @@ if(NOT CMAKE_CROSSCOMPILING)
     add_dependencies(system_${stem} tachyd)
   endforeach()
 endif()
+
+# Smoke tests of tachy-lab's simulation-uncertainty subcommands (issue #11):
+# a few samples, the output checked for the keys the issue's JSON schema names.
+add_test(NAME "host_tools/tachy_lab: sim-uncertainty json"
+         COMMAND tachy-lab sim-uncertainty --samples 3 --json)
+set_tests_properties("host_tools/tachy_lab: sim-uncertainty json" PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"table_4_7\".*\"mcs_u_m\"" TIMEOUT 120)
+add_test(NAME "host_tools/tachy_lab: sim-uncertainty plot"
+         COMMAND tachy-lab sim-uncertainty --samples 2 --plot ${CMAKE_CURRENT_BINARY_DIR}/sim_uncertainty_smoke.svg)
+set_tests_properties("host_tools/tachy_lab: sim-uncertainty plot" PROPERTIES
+    PASS_REGULAR_EXPRESSION "plot written to .*sim_uncertainty_smoke.svg" TIMEOUT 120)
+add_test(NAME "host_tools/tachy_lab: budget json"
+         COMMAND tachy-lab budget --profile thesis-mcs --distance 10 --alpha 1.0472 --json)
+set_tests_properties("host_tools/tachy_lab: budget json" PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"expanded_uncertainty_m\"" TIMEOUT 60)
+add_test(NAME "host_tools/tachy_lab: budget rejects a distance out of range"
+         COMMAND tachy-lab budget --profile ms60-like --distance 5000 --alpha 0)
+set_tests_properties("host_tools/tachy_lab: budget rejects a distance out of range" PROPERTIES
+    PASS_REGULAR_EXPRESSION "distance 5000 m is outside the EDM range" TIMEOUT 60)

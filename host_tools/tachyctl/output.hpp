@@ -1,12 +1,16 @@
 // SPDX-License-Identifier: Apache-2.0
 // How tachyctl shows results to people: angles in the unit they chose,
 // distances in metres, one "key: value" per line or a table of points.
+// Everything is written to the stream it is given (stdout in tachyctl, a
+// string in the tests).
 #pragma once
 
 #include <fmt/core.h>
+#include <fmt/ostream.h>
 
 #include <cmath>
 #include <numbers>
+#include <ostream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -53,54 +57,54 @@ inline std::string metres_text(const nlohmann::json& value) {
 }
 
 /// One reading or shot: Hz, V, and (if present) d and the point.
-inline void print_reading(const nlohmann::json& r, AngleUnit unit) {
-  fmt::print("hz: {}\nv:  {}\n", angle_text(r.value("hz", nlohmann::json{}), unit),
+inline void print_reading(std::ostream& out, const nlohmann::json& r, AngleUnit unit) {
+  fmt::print(out, "hz: {}\nv:  {}\n", angle_text(r.value("hz", nlohmann::json{}), unit),
              angle_text(r.value("v", nlohmann::json{}), unit));
-  if (r.contains("d")) fmt::print("d:  {}\n", metres_text(r["d"]));
+  if (r.contains("d")) fmt::print(out, "d:  {}\n", metres_text(r["d"]));
   if (r.contains("point")) {
     const auto& p = r["point"];
-    fmt::print("point (instrument frame): x {:.4f}  y {:.4f}  z {:.4f} m\n", p.value("x", 0.0), p.value("y", 0.0),
+    fmt::print(out, "point (instrument frame): x {:.4f}  y {:.4f}  z {:.4f} m\n", p.value("x", 0.0), p.value("y", 0.0),
                p.value("z", 0.0));
   }
   if (r.contains("point_cad")) {
     const auto& p = r["point_cad"];
-    fmt::print("point (CAD frame):        x {:.4f}  y {:.4f}  z {:.4f} m\n", p.value("x", 0.0), p.value("y", 0.0),
+    fmt::print(out, "point (CAD frame):        x {:.4f}  y {:.4f}  z {:.4f} m\n", p.value("x", 0.0), p.value("y", 0.0),
                p.value("z", 0.0));
   }
-  if (r.contains("flags") && !r["flags"].empty()) fmt::print("flags: {}\n", r["flags"].dump());
-  if (r.contains("instrument_time_s")) fmt::print("instrument time: {:.2f} s\n", r["instrument_time_s"].get<double>());
-  if (r.contains("id")) fmt::print("journal id: {}\n", r["id"].dump());
+  if (r.contains("flags") && !r["flags"].empty()) fmt::print(out, "flags: {}\n", r["flags"].dump());
+  if (r.contains("instrument_time_s")) fmt::print(out, "instrument time: {:.2f} s\n", r["instrument_time_s"].get<double>());
+  if (r.contains("id")) fmt::print(out, "journal id: {}\n", r["id"].dump());
 }
 
 /// A scan's points as a table.
-inline void print_points(const nlohmann::json& points, AngleUnit unit) {
-  fmt::print("{:>5}  {:>16}  {:>16}  {:>10}  {:>10}  {:>10}  {:>10}\n", "#", "hz", "v", "d [m]", "x [m]", "y [m]",
+inline void print_points(std::ostream& out, const nlohmann::json& points, AngleUnit unit) {
+  fmt::print(out, "{:>5}  {:>16}  {:>16}  {:>10}  {:>10}  {:>10}  {:>10}\n", "#", "hz", "v", "d [m]", "x [m]", "y [m]",
              "z [m]");
   for (const auto& p : points) {
     if (p.contains("error")) {
-      fmt::print("{:>5}  {:>16}  {:>16}  {}\n", p.value("index", 0), angle_text(p["hz"], unit),
+      fmt::print(out, "{:>5}  {:>16}  {:>16}  {}\n", p.value("index", 0), angle_text(p["hz"], unit),
                  angle_text(p["v"], unit), p["error"].value("code", std::string{"error"}));
       continue;
     }
     const auto& xyz = p["point"];
-    fmt::print("{:>5}  {:>16}  {:>16}  {:>10.4f}  {:>10.4f}  {:>10.4f}  {:>10.4f}\n", p.value("index", 0),
+    fmt::print(out, "{:>5}  {:>16}  {:>16}  {:>10.4f}  {:>10.4f}  {:>10.4f}  {:>10.4f}\n", p.value("index", 0),
                angle_text(p["hz"], unit), angle_text(p["v"], unit), p["d"].get<double>(), xyz.value("x", 0.0),
                xyz.value("y", 0.0), xyz.value("z", 0.0));
   }
 }
 
 /// Anything else: nested "key: value" lines.
-inline void print_object(const nlohmann::json& value, const std::string& indent = "") {
+inline void print_object(std::ostream& out, const nlohmann::json& value, const std::string& indent = "") {
   if (!value.is_object()) {
-    fmt::print("{}{}\n", indent, value.is_string() ? value.get<std::string>() : value.dump());
+    fmt::print(out, "{}{}\n", indent, value.is_string() ? value.get<std::string>() : value.dump());
     return;
   }
   for (const auto& [key, item] : value.items()) {
     if (item.is_object()) {
-      fmt::print("{}{}:\n", indent, key);
-      print_object(item, indent + "  ");
+      fmt::print(out, "{}{}:\n", indent, key);
+      print_object(out, item, indent + "  ");
     } else {
-      fmt::print("{}{}: {}\n", indent, key, item.is_string() ? item.get<std::string>() : item.dump());
+      fmt::print(out, "{}{}: {}\n", indent, key, item.is_string() ? item.get<std::string>() : item.dump());
     }
   }
 }

@@ -9,6 +9,8 @@
 
 #include "tachy/app/log.hpp"
 #include "tachy/app/session.hpp"
+#include "tachy/geocom/geocom_instrument.hpp"
+#include "tachy/geocom/link_spec.hpp"
 #include "tachy/geometry/angles.hpp"
 #include "tachy/sim/instrument_profile.hpp"
 #include "tachy/sim/scene_library.hpp"
@@ -74,7 +76,57 @@ OperationDeadlines deadlines_for(const sim::InstrumentProfile& profile) {
   return d;
 }
 
+/// Deadlines of the GeoCOM driver's operations: a query may use three
+/// 3 s attempts; a positioning or a shot gets its RPC class timeout (60 s /
+/// 30 s for the distance read, after setting the program) and a margin.
+OperationDeadlines geocom_deadlines(const geocom::CallTimeouts& t) {
+  OperationDeadlines d;
+  d.query = 3 * t.query + std::chrono::seconds(1);
+  d.move = t.positioning + 3 * t.query;
+  d.measure = 2 * t.distance + 3 * t.query;
+  d.capture = t.query;
+  return d;
+}
+
 }  // namespace
+
+std::optional<std::string> Daemon::create_geocom(asio::io_context& io, const DaemonOptions& options, Daemon& daemon,
+                                                 ControllerConfig& config) {
+  if (options.device.empty()) {
+    return std::string{"--hal geocom needs --device: a serial device (e.g. /dev/ttyUSB0 with --baud 115200) "
+                       "or tcp:HOST:PORT"};
+  }
+  auto spec = geocom::parse_link_spec(options.device, options.baud);
+  if (auto* error = std::get_if<std::string>(&spec)) return *error;
+  std::unique_ptr<geocom::TraceSink> trace;
+  if (options.geocom_trace) {
+    auto opened = geocom::FileTrace::open(*options.geocom_trace);
+    if (auto* error = std::get_if<std::string>(&opened)) return *error;
+    trace = std::move(std::get<std::unique_ptr<geocom::FileTrace>>(opened));
+  }
+  // The profile still gives the servo model that orders scan points by slew
+  // time (the instrument itself does not report one).
+  try {
+    config.servo = sim::resolve_profile(options.profile).servo;
+  } catch (const std::exception& error) {
+    return std::string{"--profile: "} + error.what();
+  }
+  geocom::GeoComOptions geocom_options;
+  config.deadlines = geocom_deadlines(geocom_options.channel.timeouts);
+  const auto& link_spec = std::get<geocom::LinkSpec>(spec);
+  auto instrument = std::make_unique<geocom::GeoComInstrument>(
+      io.get_executor(), geocom::make_link(io.get_executor(), link_spec), geocom_options, std::move(trace));
+  instrument->on_link_state = [](geocom::LinkState state, const std::string& why) {
+    if (state == geocom::LinkState::ready) {
+      log_info("GeoCOM link ready: {}", why);
+    } else if (state == geocom::LinkState::reconnecting) {
+      log_warning("GeoCOM link down: {}", why);
+    }
+  };
+  instrument->start();
+  daemon.instrument_ = std::move(instrument);
+  return std::nullopt;
+}
 
 std::variant<std::unique_ptr<Daemon>, std::string> Daemon::create(asio::io_context& io,
                                                                     const DaemonOptions& options) {
@@ -93,9 +145,8 @@ std::variant<std::unique_ptr<Daemon>, std::string> Daemon::create(asio::io_conte
 
   ControllerConfig controller_config;
   if (options.hal == HalKind::geocom) {
-    return "--hal geocom: the GeoCOM serial-instrument HAL is not part of this build yet; use --hal sim";
-  }
-  try {
+    if (auto error = create_geocom(io, options, *daemon, controller_config)) return *error;
+  } else try {
     auto scene = load_scene(options.scene, options.seed);
     if (auto* error = std::get_if<std::string>(&scene)) return *error;
     auto shared_scene = std::make_shared<const sim::Scene>(std::get<sim::Scene>(std::move(scene)));
@@ -151,6 +202,8 @@ std::variant<std::unique_ptr<Daemon>, std::string> Daemon::create(asio::io_conte
   register_job_methods(methods, *daemon->services_);
   register_journal_methods(methods, *daemon->services_);
   register_sim_methods(methods, *daemon->services_);
+  register_calibrate_methods(methods, *daemon->services_);
+  register_corner_methods(methods, *daemon->services_);
   return daemon;
 }
 

@@ -84,6 +84,12 @@ ParseResult parse_daemon_options(const std::vector<std::string>& args) {
   // `name = value` per line (TOML/INI, the long option names without "--");
   // options given on the command line win.
   cli.set_config("--config", "", "configuration file (TOML/INI; keys are the long option names)");
+  cli.add_option("--device", options.device,
+                 "--hal geocom: the instrument's serial device (/dev/ttyUSB0) or tcp:HOST:PORT");
+  cli.add_option("--baud", options.baud, "--hal geocom over serial: baud rate (the instrument's setting)")
+      ->capture_default_str();
+  cli.add_option("--geocom-trace", options.geocom_trace,
+                 "--hal geocom: append every GeoCOM line sent and received, timestamped, to this file");
   cli.add_option("--token-file", options.token_file,
                  "file holding the token clients must present with system.auth")
       ->check(CLI::ExistingFile);

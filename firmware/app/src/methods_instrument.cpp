@@ -36,11 +36,15 @@ void register_instrument_methods(MethodTable& methods, Services& services) {
                 if (auto failure = p.finish()) co_return *failure;
                 co_return co_await controller.angles();
               });
-  methods.add({"instrument.move", "turn to {hz, v} (radians) and settle", true, true},
+  // V is a face I zenith angle in [0, π], as for every scan.* direction: the
+  // HAL contract is face I, and silently turning a face II angle (V > π) into
+  // Hz ± π, 2π − V would hide from a surveyor that no two-face measurement
+  // took place. So V > π is refused, naming params.v.
+  methods.add({"instrument.move", "turn to {hz, v} (radians, face I: v in [0, π]) and settle", true, true},
               [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
                 ParamReader p{params};
                 const double hz = p.number_in("hz", -geometry::kTwoPi, geometry::kTwoPi);
-                const double v = p.number_in("v", 0.0, geometry::kTwoPi);
+                const double v = p.number_in("v", 0.0, geometry::kPi);
                 if (auto failure = p.finish()) co_return *failure;
                 co_return co_await controller.move(geometry::wrap_two_pi(hz), v);
               });

@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <array>
 #include <boost/asio/awaitable.hpp>
+#include <cstdint>
+#include <deque>
+#include <limits>
+#include <string>
 
 #include "tachy/app/methods.hpp"
 #include "tachy/app/session.hpp"
@@ -20,6 +24,49 @@ namespace {
 constexpr std::array<std::string_view, 2> kFormats{"csv", "json"};
 /// Records per journal.list answer; more are paged with offset.
 constexpr std::int64_t kMaxListRecords = 1000;
+/// Records per journal.export page (the default and the maximum of `limit`).
+constexpr std::int64_t kMaxExportRecords = 10000;
+/// A journal.export page also ends before its data would pass this share of
+/// the connection's output queue (SessionLimits::max_queued_bytes, 4 MiB by
+/// default: 512 KiB pages). Escaped into the result string, text grows at
+/// most six-fold (a control character becomes a six-byte escape), so an
+/// answer always fits the queue, and a large journal never closes the
+/// connection as an unread response would.
+constexpr std::size_t kExportPageShareOfQueue = 8;
+
+/// One page of the export: data, the records it holds, and where the next
+/// page starts (0 when this one reaches the newest record).
+struct ExportPage {
+  std::string data;
+  std::size_t count = 0;
+  std::uint64_t first_id = 0;
+  std::uint64_t next_from_id = 0;
+};
+
+ExportPage export_page(const std::deque<core::JournalRecord>& records, std::uint64_t from_id, std::size_t limit,
+                       std::size_t max_bytes, bool csv) {
+  ExportPage page;
+  auto it = std::lower_bound(records.begin(), records.end(), from_id,
+                             [](const core::JournalRecord& r, std::uint64_t id) { return r.id < id; });
+  page.data = csv ? std::string{core::csv_header()} : std::string{"["};
+  std::string piece;
+  for (; it != records.end() && page.count < limit; ++it) {
+    piece.clear();
+    if (csv) {
+      core::append_csv_row(piece, *it);
+    } else {
+      core::append_json_element(piece, *it, page.count == 0);
+    }
+    // Every page holds at least one record, so paging always advances.
+    if (page.count > 0 && page.data.size() + piece.size() + 1 > max_bytes) break;
+    if (page.count == 0) page.first_id = it->id;
+    page.data += piece;
+    ++page.count;
+  }
+  if (!csv) page.data += "]";
+  if (it != records.end()) page.next_from_id = it->id;
+  return page;
+}
 
 }  // namespace
 
@@ -44,14 +91,29 @@ void register_journal_methods(MethodTable& methods, Services& services) {
                                          {"offset", begin},
                                          {"records", std::move(out)}};
               });
-  methods.add({"journal.export", "the whole journal as text {format: csv|json} → {format, data}", false, true},
-              [&journal](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+  methods.add({"journal.export",
+               "the journal as text, paged {format: csv|json, from_id?, limit? ≤ 10000} → {format, data, "
+               "next_from_id}",
+               false, true},
+              [&journal](const nlohmann::json& params, Session& session) -> asio::awaitable<Outcome> {
                 ParamReader p{params};
                 const std::string format = p.enumeration("format", kFormats);
+                const auto from_id = p.optional_integer("from_id", 1, std::numeric_limits<std::int64_t>::max());
+                const auto limit = p.optional_integer("limit", 1, kMaxExportRecords);
                 if (auto failure = p.finish()) co_return *failure;
                 const auto& records = journal.records();
-                std::string data = format == "csv" ? core::export_csv(records) : core::export_json(records);
-                co_return nlohmann::json{{"format", format}, {"records", records.size()}, {"data", std::move(data)}};
+                ExportPage page = export_page(records, static_cast<std::uint64_t>(from_id.value_or(1)),
+                                              static_cast<std::size_t>(limit.value_or(kMaxExportRecords)),
+                                              session.server().config().limits.max_queued_bytes /
+                                                  kExportPageShareOfQueue,
+                                              format == "csv");
+                co_return nlohmann::json{
+                    {"format", format},
+                    {"records", page.count},
+                    {"total", records.size()},
+                    {"first_id", page.count > 0 ? nlohmann::json(page.first_id) : nlohmann::json(nullptr)},
+                    {"next_from_id", page.next_from_id > 0 ? nlohmann::json(page.next_from_id) : nlohmann::json(nullptr)},
+                    {"data", std::move(page.data)}};
               });
 }
 

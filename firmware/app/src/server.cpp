@@ -1,8 +1,12 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tachy/app/server.hpp"
 
+#include <array>
 #include <boost/asio/as_tuple.hpp>
+#include <boost/asio/co_spawn.hpp>
+#include <boost/asio/detached.hpp>
 #include <boost/asio/ip/address.hpp>
+#include <boost/asio/steady_timer.hpp>
 #include <boost/asio/use_awaitable.hpp>
 #include <boost/asio/write.hpp>
 
@@ -41,16 +45,16 @@ asio::awaitable<void> Server::run() {
     }
     boost::system::error_code ignored;
     socket.set_option(asio::ip::tcp::no_delay(true), ignored);
+    if (config_.limits.socket_send_buffer_bytes > 0) {
+      socket.set_option(asio::socket_base::send_buffer_size(config_.limits.socket_send_buffer_bytes), ignored);
+    }
     if (sessions_.size() >= config_.max_clients) {
-      const std::string line =
-          protocol::serialise(protocol::make_error(
-              nullptr, protocol::AppError::too_many_clients,
-              "at most " + std::to_string(config_.max_clients) + " clients may connect at once")) +
-          "\n";
-      // Best effort: the socket buffer of a fresh connection takes one line.
-      asio::write(socket, asio::buffer(line), ignored);
-      socket.shutdown(asio::ip::tcp::socket::shutdown_both, ignored);
-      socket.close(ignored);
+      if (rejecting_ >= kMaxRejecting) {
+        socket.close(ignored);
+        continue;
+      }
+      ++rejecting_;
+      asio::co_spawn(executor_, reject(std::move(socket)), asio::detached);
       continue;
     }
     auto session = std::make_shared<Session>(std::move(socket), *this, next_session_id_++);
@@ -59,10 +63,47 @@ asio::awaitable<void> Server::run() {
   }
 }
 
+// The refusal is written, the sending side shut down, and whatever the client
+// sent meanwhile read and discarded until it closes (or 2 s pass): closing a
+// socket with unread input sends a TCP reset, which can destroy the refusal
+// before the client has read it.
+asio::awaitable<void> Server::reject(asio::ip::tcp::socket socket) {
+  const std::string line =
+      protocol::serialise(protocol::make_error(
+          nullptr, protocol::AppError::too_many_clients,
+          "at most " + std::to_string(config_.max_clients) + " clients may connect at once")) +
+      "\n";
+  boost::system::error_code ignored;
+  rejected_sockets_.insert(&socket);
+  asio::steady_timer deadline(executor_, std::chrono::seconds(2));
+  deadline.async_wait([&socket](const boost::system::error_code& ec) {
+    if (!ec) {
+      boost::system::error_code ignored_inner;
+      socket.close(ignored_inner);
+    }
+  });
+  auto [write_ec, written] = co_await asio::async_write(socket, asio::buffer(line), asio::as_tuple(asio::use_awaitable));
+  (void)written;
+  if (!write_ec) {
+    socket.shutdown(asio::ip::tcp::socket::shutdown_send, ignored);
+    std::array<char, 4096> discard{};
+    while (!stopping_) {
+      auto [ec, n] = co_await socket.async_read_some(asio::buffer(discard), asio::as_tuple(asio::use_awaitable));
+      (void)n;
+      if (ec) break;
+    }
+  }
+  deadline.cancel();
+  socket.close(ignored);
+  rejected_sockets_.erase(&socket);
+  --rejecting_;
+}
+
 void Server::stop() {
   stopping_ = true;
   boost::system::error_code ignored;
   acceptor_.close(ignored);
+  for (auto* socket : rejected_sockets_) socket->close(ignored);
   const auto sessions = sessions_;
   for (const auto& session : sessions) session->close();
 }

@@ -111,16 +111,18 @@ asio::awaitable<void> Session::write_loop() {
       continue;
     }
     // Write what is queued in one go (up to 64 lines) to keep syscalls few.
+    // The batch stays counted in queued_bytes_ until the kernel took it, so
+    // the limit bounds everything this session holds, not only the queue.
     std::string batch;
     std::size_t lines = 0;
     while (!queue_.empty() && lines < 64) {
       batch += queue_.front();
-      queued_bytes_ -= queue_.front().size();
       queue_.pop_front();
       ++lines;
     }
     auto [ec, written] = co_await asio::async_write(socket_, asio::buffer(batch), asio::as_tuple(asio::use_awaitable));
     (void)written;
+    queued_bytes_ -= batch.size();
     if (ec) {
       close();
       co_return;
@@ -177,13 +179,25 @@ void Session::on_framer_event(protocol::FramerEvent event) {
     return;
   }
   protocol::ParsedLine parsed = protocol::parse_line(std::get<std::string>(event));
+  if (!parsed.batch && std::holds_alternative<protocol::Rejection>(parsed.items.front())) {
+    // Not a request (parse error, invalid request): answered at once, never
+    // counted as in flight, so garbage cannot crowd out real requests and
+    // every bad line is answered, however many there are (the output queue
+    // bounds what a client that does not read can cost).
+    send(protocol::serialise(std::get<protocol::Rejection>(parsed.items.front()).response));
+    return;
+  }
   if (in_flight_ >= server_.config().limits.max_requests_in_flight) {
     // Refuse each request of the line with its own id; notifications get no
-    // answer, as JSON-RPC demands.
+    // answer, as JSON-RPC demands; invalid batch members get their error.
     std::vector<nlohmann::json> refusals;
     for (const auto& item : parsed.items) {
+      if (const auto* rejection = std::get_if<protocol::Rejection>(&item)) {
+        refusals.push_back(rejection->response);
+        continue;
+      }
       const auto* request = std::get_if<protocol::Request>(&item);
-      if (request == nullptr || request->is_notification()) continue;
+      if (request->is_notification()) continue;
       refusals.push_back(protocol::make_error(
           *request->id, AppError::too_many_requests,
           fmt::format("at most {} requests may be in flight on one connection; wait for answers",
@@ -246,7 +260,9 @@ asio::awaitable<void> Session::handle_parsed(protocol::ParsedLine parsed) {
 }
 
 void Session::close_if_drained() {
-  if (input_closed_ && !closed_ && in_flight_ == 0 && queue_.empty()) close();
+  // queued_bytes_ also counts a batch being written: closing then would cut
+  // the last answers short.
+  if (input_closed_ && !closed_ && in_flight_ == 0 && queued_bytes_ == 0) close();
 }
 
 std::optional<RpcFailure> Session::admit(const protocol::MethodInfo& info) const {

@@ -11,6 +11,8 @@
 #include <optional>
 #include <random>
 
+#include "tachy/geometry/statistics.hpp"
+
 namespace tachy::geometry {
 namespace {
 

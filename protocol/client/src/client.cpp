@@ -60,6 +60,13 @@ std::optional<TransportError> Client::send_line(const std::string& line) {
   return std::nullopt;
 }
 
+std::optional<TransportError> Client::send_raw_chunk(const std::string& bytes) {
+  boost::system::error_code ec;
+  asio::write(socket_, asio::buffer(bytes), ec);
+  if (ec) return TransportError{"send failed: " + ec.message()};
+  return std::nullopt;
+}
+
 std::optional<TransportError> Client::send_raw_and_half_close(const std::string& bytes) {
   boost::system::error_code ec;
   asio::write(socket_, asio::buffer(bytes), ec);
@@ -131,7 +138,11 @@ CallResult Client::call(const std::string& method, const nlohmann::json& params,
       events_.push_back(std::move(message));
       continue;
     }
-    if (message["id"] != id) continue;  // an answer to an earlier, timed-out call
+    // An error with id null answers a line the daemon could not attribute
+    // (line_too_long, too_many_clients before the first request): with one
+    // call outstanding it is this call's answer.
+    const bool unattributed_error = message["id"].is_null() && message.contains("error");
+    if (message["id"] != id && !unattributed_error) continue;  // an answer to an earlier, timed-out call
     if (message.contains("error")) {
       const auto& e = message["error"];
       return CallError{e.value("code", 0), e.value("message", std::string{}), e.value("data", nlohmann::json{})};

@@ -81,3 +81,19 @@ TEST_CASE("station option") {
   CHECK_FALSE(parse_station("1,2,3,4,5"));
   CHECK_FALSE(parse_station("1,,3"));
 }
+
+TEST_CASE("geocom options: device baud and trace") {
+  const auto parsed = parse_daemon_options(
+      {"--hal", "geocom", "--device", "/dev/ttyUSB0", "--baud", "19200", "--geocom-trace", "/tmp/geocom.log"});
+  REQUIRE(std::holds_alternative<DaemonOptions>(parsed));
+  const auto& o = std::get<DaemonOptions>(parsed);
+  CHECK(o.hal == HalKind::geocom);
+  CHECK(o.device == "/dev/ttyUSB0");
+  CHECK(o.baud == 19200);
+  REQUIRE(o.geocom_trace.has_value());
+  CHECK(*o.geocom_trace == "/tmp/geocom.log");
+  const auto defaults = std::get<DaemonOptions>(parse_daemon_options({}));
+  CHECK(defaults.device.empty());
+  CHECK(defaults.baud == 115200);
+  CHECK_FALSE(defaults.geocom_trace.has_value());
+}

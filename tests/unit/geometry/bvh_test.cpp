@@ -425,52 +425,6 @@ TEST_CASE("closest point agrees with brute force") {
   }
 }
 
-TEST_CASE("closest point on a triangle lies in the right Voronoi region") {
-  const Eigen::Vector3d a(0.0, 0.0, 0.0);
-  const Eigen::Vector3d b(4.0, 0.0, 0.0);
-  const Eigen::Vector3d c(0.0, 2.0, 0.0);
-  CHECK(closest_point_on_triangle({-1.0, -1.0, 3.0}, a, b, c).isApprox(a));       // vertex a
-  CHECK(closest_point_on_triangle({6.0, -0.5, -1.0}, a, b, c).isApprox(b));       // vertex b
-  CHECK(closest_point_on_triangle({-0.1, 5.0, 1.0}, a, b, c).isApprox(c));        // vertex c
-  CHECK(closest_point_on_triangle({2.0, -3.0, 1.0}, a, b, c).isApprox(Eigen::Vector3d(2.0, 0.0, 0.0)));  // ab
-  CHECK(closest_point_on_triangle({-2.0, 1.0, 1.0}, a, b, c).isApprox(Eigen::Vector3d(0.0, 1.0, 0.0)));  // ac
-  // Edge bc: foot of the perpendicular from (3, 2) onto the line x + 2y = 4.
-  CHECK(closest_point_on_triangle({3.0, 2.0, 0.5}, a, b, c).isApprox(Eigen::Vector3d(2.4, 0.8, 0.0)));
-  CHECK(closest_point_on_triangle({1.0, 0.5, -2.0}, a, b, c).isApprox(Eigen::Vector3d(1.0, 0.5, 0.0)));  // face
-  // Degenerate triangles: a segment and a point.
-  CHECK(closest_point_on_triangle({1.0, 1.0, 0.0}, a, b, Eigen::Vector3d(2.0, 0.0, 0.0))
-            .isApprox(Eigen::Vector3d(1.0, 0.0, 0.0)));
-  CHECK(closest_point_on_triangle({1.0, 1.0, 1.0}, c, c, c).isApprox(c));
-
-  // Random triangles: no sampled point of the triangle is nearer than the answer.
-  std::mt19937_64 rng(8);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (int trial = 0; trial < 300; ++trial) {
-    const Eigen::Vector3d ta(u(rng), u(rng), u(rng));
-    const Eigen::Vector3d tb(u(rng), u(rng), u(rng));
-    const Eigen::Vector3d tc(u(rng), u(rng), u(rng));
-    const Eigen::Vector3d p = 2.0 * Eigen::Vector3d(u(rng), u(rng), u(rng));
-    const Eigen::Vector3d q = closest_point_on_triangle(p, ta, tb, tc);
-    // q lies in the triangle's plane and inside it.
-    const Eigen::Vector3d n = (tb - ta).cross(tc - ta);
-    REQUIRE(std::abs(n.normalized().dot(q - ta)) < 1e-12);
-    const double area = n.norm();
-    const double wa = (tc - tb).cross(q - tb).dot(n) / (area * area);
-    const double wb = (ta - tc).cross(q - tc).dot(n) / (area * area);
-    REQUIRE(wa > -1e-9);
-    REQUIRE(wb > -1e-9);
-    REQUIRE(wa + wb < 1.0 + 1e-9);
-    const double d = (q - p).norm();
-    constexpr int kSteps = 60;
-    for (int i = 0; i <= kSteps; ++i) {
-      for (int j = 0; i + j <= kSteps; ++j) {
-        const Eigen::Vector3d s = ta + (tb - ta) * (double(i) / kSteps) + (tc - ta) * (double(j) / kSteps);
-        REQUIRE(d <= (s - p).norm() + 1e-12);
-      }
-    }
-  }
-}
-
 TEST_CASE("a mesh and its queries translated by 1e5 m give the same answers") {
   const Eigen::Vector3d offset(1e5, -1e5, 1e5);
 
@@ -546,7 +500,11 @@ TEST_CASE("results do not depend on build options") {
   const Bvh fine(mesh, {16, 8});
   for (const Bvh* bvh : {&coarse, &fine}) {
     const BvhStats stats = bvh->stats();
-    CHECK(stats.leaf_count * 2 - 1 == stats.node_count);
+    // Every node but the root is a child slot of one interior node, and every
+    // interior node of a tree this size has 2..kWidth children.
+    const std::size_t child_slots = stats.node_count - 1 + stats.leaf_count;
+    CHECK(child_slots >= 2 * stats.node_count);
+    CHECK(child_slots <= static_cast<std::size_t>(Bvh::kWidth) * stats.node_count);
     CHECK(stats.max_depth <= Bvh::kMaxDepth);
   }
   CHECK(coarse.stats().max_leaf_size == 1);
@@ -601,6 +559,34 @@ TEST_CASE("coincident triangles beyond the leaf size still split into small leav
   CHECK(bvh.closest_point({0.25, 0.25, 2.0})->triangle == 0);
 }
 
+TEST_CASE("a deep unbalanced tree agrees with brute force") {
+  // Triangles shrinking geometrically towards the origin: every SAH split
+  // peels off only the outermost few, so the tree is a long spine (over 20
+  // 4-wide levels for 400 triangles) and rays aimed at the small end push
+  // siblings at every level: the traversal's fixed stacks must hold them.
+  TriangleMesh mesh;
+  double x = 1.0;
+  for (int i = 0; i < 400; ++i) {
+    const double s = 0.3 * x;
+    add_triangle(mesh, {x, -s, -s}, {x, s, -s}, {x, 0.0, s});
+    x *= 0.8;
+  }
+  const Bvh bvh(mesh);
+  const BvhStats stats = bvh.stats();
+  CHECK(stats.max_depth <= Bvh::kMaxDepth);
+  CHECK(stats.max_depth > 20);
+  std::mt19937_64 rng(14);
+  std::vector<Ray> rays;
+  for (int i = 0; i < 2000; ++i) {
+    // From beyond the large end, aimed at points scattered over all scales.
+    const double target_x = std::pow(0.8, std::uniform_real_distribution<double>(0.0, 400.0)(rng));
+    const Eigen::Vector3d target(target_x, 0.1 * target_x * (2.0 * (i % 3) - 2.0), 0.0);
+    const Eigen::Vector3d origin(2.0, 0.5 * random_unit(rng).y(), 0.5 * random_unit(rng).z());
+    rays.push_back(make_ray(origin, target - origin));
+  }
+  CHECK(check_rays(mesh, bvh, rays) > 500);
+}
+
 TEST_CASE("empty mesh and invalid input") {
   const Bvh empty{TriangleMesh{}};
   CHECK(empty.triangle_count() == 0);
@@ -628,8 +614,10 @@ TEST_CASE("empty mesh and invalid input") {
   CHECK_THROWS_AS(bvh.closest_point({0, 0, 0}, -1.0), std::invalid_argument);
   CHECK_THROWS_AS(bvh.closest_point({0, 0, 0}, NAN), std::invalid_argument);
   CHECK_THROWS_AS(bvh.closest_point({NAN, 0, 0}), std::invalid_argument);
-  // A single triangle: the root is a leaf.
+  // A single triangle: one root node holding one leaf.
   CHECK(bvh.stats().node_count == 1);
+  CHECK(bvh.stats().leaf_count == 1);
+  CHECK(bvh.stats().max_depth == 2);
   CHECK(bvh.closest_point({0.2, 0.2, 5.0})->distance_m == doctest::Approx(5.0));
   CHECK_FALSE(bvh.closest_point({0.2, 0.2, 5.0}, 4.0).has_value());
 }

@@ -6,6 +6,7 @@
 
 #include <boost/asio/io_context.hpp>
 #include <memory>
+#include <optional>
 #include <string>
 #include <variant>
 
@@ -45,6 +46,9 @@ class Daemon {
 
  private:
   Daemon() = default;
+  /// --hal geocom: the GeoCOM driver on --device; an error message or nothing.
+  static std::optional<std::string> create_geocom(boost::asio::io_context& io, const DaemonOptions& options,
+                                                  Daemon& daemon, ControllerConfig& config);
   void update_angles_rate();
 
   boost::asio::any_io_executor executor_;

@@ -37,6 +37,10 @@ struct DaemonOptions {
   std::string journal_dir = "tachy-journal";
   std::string station_name = "station";  ///< names the journal file <journal>/<name>.jsonl
   std::optional<std::string> token_file;
+  // --hal geocom: where the instrument is and how to talk to it.
+  std::string device;                  ///< serial device path, or tcp:HOST:PORT
+  unsigned baud = 115200;              ///< serial links only
+  std::optional<std::string> geocom_trace;  ///< raw GeoCOM trace file (every line, timestamped)
 };
 
 /// The outcome of parsing: options to run with, or an exit (help, version or

@@ -33,5 +33,7 @@ void register_control_and_event_methods(MethodTable& methods, Services& services
 void register_job_methods(MethodTable& methods, Services& services);
 void register_journal_methods(MethodTable& methods, Services& services);
 void register_sim_methods(MethodTable& methods, Services& services);
+void register_calibrate_methods(MethodTable& methods, Services& services);
+void register_corner_methods(MethodTable& methods, Services& services);
 
 }  // namespace tachy::app

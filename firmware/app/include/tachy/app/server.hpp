@@ -33,6 +33,10 @@ struct SessionLimits {
   std::size_t max_queued_bytes = 4 * 1024 * 1024;
   std::size_t max_requests_in_flight = 32;  ///< per connection; more answer too_many_requests
   std::chrono::seconds idle_timeout{300};   ///< no bytes received → closed (subscribers exempt)
+  /// SO_SNDBUF of each connection; 0 keeps the kernel's (auto-tuned) size. A
+  /// small value makes the daemon's own queue, not the kernel, absorb a slow
+  /// reader (tests of event dropping; controllers short of memory).
+  int socket_send_buffer_bytes = 0;
 };
 
 struct ServerConfig {
@@ -52,6 +56,10 @@ class Server {
 
   MethodTable& methods() { return methods_; }
   const ServerConfig& config() const { return config_; }
+  /// Changes the limits (tests use small ones). Call before clients connect:
+  /// a session's line limit is fixed when it is accepted.
+  void set_limits(const SessionLimits& limits) { config_.limits = limits; }
+  void set_max_clients(std::size_t max_clients) { config_.max_clients = max_clients; }
   EventBus& events() { return events_; }
 
   /// Binds the listening socket (port 0 picks a free one); throws on failure.
@@ -70,6 +78,8 @@ class Server {
 
   /// Called by sessions when they close.
   void on_session_closed(Session& session);
+  /// Connections being turned away (too_many_clients) right now.
+  std::size_t rejecting() const { return rejecting_; }
   /// Called when a session's subscriptions change (e.g. the angles rate).
   std::function<void()> on_subscriptions_changed;
   const std::set<std::shared_ptr<Session>>& sessions() const { return sessions_; }
@@ -85,6 +95,15 @@ class Server {
   Session* controller_ = nullptr;
   std::uint64_t next_session_id_ = 1;
   bool stopping_ = false;
+  std::size_t rejecting_ = 0;
+  /// The sockets reject() is draining, closed by stop().
+  std::set<boost::asio::ip::tcp::socket*> rejected_sockets_;
+  /// Refused connections told why at once; beyond this many, further ones
+  /// are closed without a word so a connection flood cannot pin descriptors.
+  static constexpr std::size_t kMaxRejecting = 16;
+
+  /// Tells a connection beyond max_clients why and closes it (see server.cpp).
+  boost::asio::awaitable<void> reject(boost::asio::ip::tcp::socket socket);
 };
 
 }  // namespace tachy::app

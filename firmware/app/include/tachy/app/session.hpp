@@ -52,6 +52,9 @@ class Session final : public std::enable_shared_from_this<Session>, public Event
   double angles_rate_hz() const { return angles_rate_hz_; }
   void set_angles_rate_hz(double rate_hz) { angles_rate_hz_ = rate_hz; }
   std::uint64_t dropped_events() const { return dropped_total_; }
+  /// Output held for the client: queued lines plus the batch being written
+  /// (never more than SessionLimits::max_queued_bytes plus one event.dropped line).
+  std::size_t queued_bytes() const { return queued_bytes_; }
   void deliver_event(Topic topic, const std::string& line) override;
 
   /// Queues a line (a response) for sending; closes the connection when the

@@ -4,6 +4,12 @@
 // camera (thesis ch. 4) and for point-to-plane ICP against the CAD model
 // (thesis ch. 6.4).
 //
+// Shape: a binary tree built by the binned surface-area heuristic, collapsed
+// into a 4-wide tree (each node holds the boxes of up to four children). A
+// ray then waits for half as many dependent node loads on its way down, which
+// is what the traversal's time goes into on large meshes (profiled: the node
+// and triangle loads, not the arithmetic).
+//
 // Precision: site meshes sit far from the origin (1e5 m and more). The BVH
 // stores every vertex relative to a local origin, the centre of the mesh's
 // bounding box, and moves each query into that frame once; all arithmetic
@@ -26,9 +32,14 @@
 #include <vector>
 
 #include "tachy/geometry/ray.hpp"
+#include "tachy/geometry/triangle_closest_point.hpp"
 #include "tachy/geometry/triangle_mesh.hpp"
 
 namespace tachy::geometry {
+
+namespace detail {
+struct SahNode;  // bvh_sah_build.hpp: the binary tree the 4-wide one is collapsed from
+}
 
 /// Nearest intersection of a ray with a mesh.
 struct RayHit {
@@ -55,23 +66,19 @@ struct BvhOptions {
 
 /// Shape of a built hierarchy, for tests and benchmarks.
 struct BvhStats {
-  std::size_t node_count = 0;
-  std::size_t leaf_count = 0;
+  std::size_t node_count = 0;  ///< interior nodes, each with 1..Bvh::kWidth children
+  std::size_t leaf_count = 0;  ///< leaves: runs of triangles, children of interior nodes
   std::size_t max_leaf_size = 0;
-  int max_depth = 0;  ///< root = 1
+  int max_depth = 0;  ///< nodes on the longest root-to-leaf path, leaf included (root = 1)
 };
-
-/// Closest point of triangle (a, b, c) to p by Voronoi regions (Ericson,
-/// Real-Time Collision Detection, 5.1.5). Degenerate triangles (segments,
-/// points) are handled as the nearest of their edges.
-Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                                          const Eigen::Vector3d& b, const Eigen::Vector3d& c);
 
 class Bvh {
  public:
   /// Hard bound on the tree depth: the traversal stacks are fixed arrays of
   /// this size. Deeper subtrees (only for pathological inputs) become leaves.
   static constexpr int kMaxDepth = 64;
+  /// Children per interior node.
+  static constexpr int kWidth = 4;
 
   /// Builds over all triangles of the mesh. The BVH keeps its own copy of the
   /// geometry; the mesh may change or go away afterwards. Throws
@@ -97,40 +104,45 @@ class Bvh {
       const Eigen::Vector3d& p_mesh,
       double max_distance_m = std::numeric_limits<double>::infinity()) const;
 
-  std::size_t triangle_count() const { return triangle_ids_.size(); }
+  std::size_t triangle_count() const { return triangles_.size(); }
   /// Centre of the mesh's bounding box: the frame all stored geometry is relative to.
   const Eigen::Vector3d& local_origin() const { return p_mesh_local_; }
   BvhStats stats() const;
 
  private:
-  /// Two sibling nodes in one 64-byte cache line, coordinates interleaved so
-  /// that one traversal step tests both boxes with two-wide arithmetic.
-  struct alignas(64) NodePair {
+  /// One interior node: the boxes of up to kWidth children, coordinates laid
+  /// out lane by lane so that one traversal step tests all of them with
+  /// two-wide arithmetic; two 64-byte cache lines.
+  struct alignas(64) Node {
     /// bounds[side][axis][child], side 0 = minimum, 1 = maximum corner; local
     /// frame, padded, then rounded outwards to float: half the memory the
     /// traversal streams through and still conservative. The slab test itself
-    /// runs in double.
-    std::array<std::array<std::array<float, 2>, 3>, 2> bounds;
-    /// Interior: first child (the second is offset + 1); leaf: first triangle.
-    std::array<std::uint32_t, 2> offset;
-    std::array<std::uint32_t, 2> count;  ///< triangles in the leaf; 0 for an interior node
+    /// runs in double. An unused slot holds the empty box (+∞, −∞), which no
+    /// ray overlaps.
+    std::array<std::array<std::array<float, kWidth>, 3>, 2> bounds;
+    /// Interior child: its index into nodes_; leaf: its first triangle.
+    std::array<std::uint32_t, kWidth> offset;
+    /// Triangles in a leaf child; 0 for an interior child; kEmptySlot unused.
+    std::array<std::uint32_t, kWidth> count;
   };
+  static constexpr std::uint32_t kEmptySlot = 0xFFFFFFFFu;
+
+  /// A triangle as the leaf tests read it: vertices in the local frame and
+  /// the mesh index beside them, so that a hit needs no second cache miss.
   struct LocalTriangle {
-    Eigen::Vector3d a, b, c;  ///< local frame
+    Eigen::Vector3d a, b, c;
+    std::uint32_t id;  ///< index into TriangleMesh::triangles
   };
 
   template <bool kAnyHit>
   std::optional<RayHit> traverse(const Ray& ray) const;
-  void build(std::vector<std::uint32_t>& order, const std::vector<Eigen::Vector3d>& centroids,
-             const std::vector<std::array<std::array<double, 3>, 2>>& boxes, double pad_m,
-             const BvhOptions& options);
+  /// Lays the binary SAH tree out as 4-wide nodes; boxes padded by pad_m.
+  void collapse(const std::vector<detail::SahNode>& binary, double pad_m);
 
   Eigen::Vector3d p_mesh_local_ = Eigen::Vector3d::Zero();  ///< local origin in the mesh frame
-  /// Node i is entry i % 2 of node_pairs_[i / 2]. The root is node 0 (node 1
-  /// is unused), siblings are 2k and 2k + 1, laid out depth-first.
-  std::vector<NodePair> node_pairs_;
-  std::vector<LocalTriangle> triangles_;       ///< in leaf order
-  std::vector<std::uint32_t> triangle_ids_;    ///< mesh index of triangles_[i]
+  /// The root is nodes_[0]; nodes are laid out depth-first. Empty for an empty mesh.
+  std::vector<Node> nodes_;
+  std::vector<LocalTriangle> triangles_;  ///< in leaf order
 };
 
 }  // namespace tachy::geometry

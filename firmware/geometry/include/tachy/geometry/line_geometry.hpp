@@ -11,10 +11,10 @@
 
 #include <Eigen/Core>
 
+#include "tachy/geometry/fit_result.hpp"
 #include "tachy/geometry/line_fit.hpp"
 #include "tachy/geometry/plane_fit.hpp"
 #include "tachy/geometry/ray.hpp"
-#include "tachy/geometry/statistics.hpp"
 
 namespace tachy::geometry {
 

@@ -12,7 +12,7 @@
 #include <string_view>
 #include <vector>
 
-#include "tachy/geometry/statistics.hpp"
+#include "tachy/geometry/fit_result.hpp"
 
 namespace tachy::geometry {
 

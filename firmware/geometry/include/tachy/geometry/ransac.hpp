@@ -13,9 +13,9 @@
 #include <span>
 #include <vector>
 
+#include "tachy/geometry/fit_result.hpp"
 #include "tachy/geometry/line_fit.hpp"
 #include "tachy/geometry/plane_fit.hpp"
-#include "tachy/geometry/statistics.hpp"
 
 namespace tachy::geometry {
 

@@ -9,7 +9,7 @@
 #include <span>
 #include <vector>
 
-#include "tachy/geometry/statistics.hpp"
+#include "tachy/geometry/fit_result.hpp"
 
 namespace tachy::geometry {
 

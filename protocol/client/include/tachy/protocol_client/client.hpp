@@ -45,7 +45,8 @@ class Client {
   Client& operator=(const Client&) = delete;
 
   /// Calls `method` and waits for its answer; events arriving meanwhile are
-  /// queued for next_event().
+  /// queued for next_event(). An error response with id null (line_too_long,
+  /// too_many_clients) is taken as this call's answer.
   CallResult call(const std::string& method, const nlohmann::json& params = nlohmann::json::object(),
                   Duration timeout = std::chrono::seconds(10));
 
@@ -56,6 +57,8 @@ class Client {
   /// one line in.
   std::optional<TransportError> send_line(const std::string& line);
   std::variant<std::string, TransportError> read_line(Duration timeout);
+  /// Sends bytes as they are (no newline added): partial lines, garbage.
+  std::optional<TransportError> send_raw_chunk(const std::string& bytes);
   /// Sends bytes as they are (no newline added) and shuts the sending side
   /// down, as `nc -q` does at the end of its input.
   std::optional<TransportError> send_raw_and_half_close(const std::string& bytes);

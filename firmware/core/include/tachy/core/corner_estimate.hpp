@@ -1,0 +1,68 @@
+// SPDX-License-Identifier: Apache-2.0
+// The corner estimators of thesis 5.1 as pure functions of the readings, and
+// their GUM first-order uncertainty (JCGM 100:2008, 5.1.2: u²(y) = J·Σ·Jᵀ).
+//
+// The uncertainty is propagated numerically: the very estimator that gives
+// the corner is re-evaluated with each input reading (Hz, V, d of every
+// support shot, Hz and V of the target ray) moved by ±h, a central difference
+// (h = 1e-7 rad, 1e-6 m: truncation error O(h²) is far below 1e-12 m on these
+// smooth fits, rounding about ε·10 m / h ≈ 2e-8 of the result). The inlier set
+// is held fixed, as GUM's linearisation about the estimate requires.
+#pragma once
+
+#include <Eigen/Core>
+#include <span>
+#include <variant>
+#include <vector>
+
+#include "tachy/core/corner_method.hpp"
+
+namespace tachy::core {
+
+/// The mathematical model behind each method.
+enum class CornerModel {
+  measured_point,  ///< direct, nearby: G(Hz, V, d) of the one shot (eqn. 4.4)
+  support_point,   ///< eqn. 5.2: G(Hz_target, V_target, d_support)
+  line,            ///< eqns. 5.3–5.7 + the point of the view ray closest to the line (5.1.3.3)
+  plane,           ///< eqns. 5.3–5.6 (N ≥ 3 form) + ray–plane intersection, eqns. 5.11–5.12
+};
+
+CornerModel corner_model(CornerMethod method);
+
+/// The corner from the target direction and the readings (one for the point
+/// models, ≥ 2 for a line, ≥ 3 for a plane). Failures: "degenerate_geometry"
+/// (coincident or collinear points, a ray parallel to the line or plane, an
+/// intersection behind the instrument), "invalid_options" (wrong count).
+std::variant<Eigen::Vector3d, CornerFailure> evaluate_corner(CornerModel model, const Direction& target,
+                                                             std::span<const CornerObservation> readings);
+
+struct CornerEstimate {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  double sigma_m = 0.0;              ///< sqrt(trace(covariance))
+  std::vector<double> residuals_m;   ///< line: distances ≥ 0; plane: signed; else empty
+  double rms_residual_m = 0.0;
+};
+
+/// evaluate_corner plus its covariance and residuals.
+std::variant<CornerEstimate, CornerFailure> estimate_corner(CornerModel model, const Direction& target,
+                                                            std::span<const CornerObservation> readings,
+                                                            const SensorUncertainty& sensor,
+                                                            double target_sigma_rad);
+
+/// Planarity (or straightness) check: the fit is refused when the RMS of its
+/// residuals exceeds factor · σ_d, with σ_d the RMS distance uncertainty of the
+/// readings. For pure EDM noise the RMS orthogonal residual is at most
+/// σ_d·sqrt((N − p)/N) (p = 3 plane, 4 line parameters) — the beam's noise
+/// projected on the normal is smaller still — and its relative spread is about
+/// 1/sqrt(2N); a factor of 3 therefore never refuses noise alone for N ≥ 4
+/// while catching structure a few σ deep. A floor of 0.1 mm keeps noise-free
+/// simulations from refusing rounding. Returns the failure, or nullopt.
+std::optional<CornerFailure> check_planarity(CornerModel model, std::span<const double> residuals_m,
+                                             std::span<const CornerObservation> readings,
+                                             const SensorUncertainty& sensor, double factor);
+
+/// Readings → instrument-frame points (eqn. 4.4).
+std::vector<Eigen::Vector3d> points_of(std::span<const CornerObservation> readings);
+
+}  // namespace tachy::core

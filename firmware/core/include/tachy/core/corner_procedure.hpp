@@ -1,0 +1,92 @@
+// SPDX-License-Identifier: Apache-2.0
+// A corner measurement as a pure procedure: given the readings so far it says
+// where to shoot next, or gives the result. The device job (firmware/app,
+// methods_corner.cpp) drives it through the state machine and the HAL;
+// tachy-lab drives the very same code in a plain loop on the simulator.
+//
+//   auto created = CornerProcedure::create(options);   // or a CornerFailure
+//   CornerProcedure& p = std::get<CornerProcedure>(created);
+//   for (;;) {
+//     auto step = p.next();
+//     if (auto* shot = std::get_if<CornerRequest>(&step)) { p.feed(measure(shot->direction)); continue; }
+//     … CornerResult or CornerFailure: done
+//   }
+//
+// Flow per method (thesis 5.1.1.1, 5.1.2.1, 5.1.3.1, 5.1.4.1):
+//  - direct: one shot at the target.
+//  - otherwise, unless the user gave the support directions: three probes
+//    just inside the corner (corner_support_plan.hpp), then
+//  - nearby / support_point: one shot at the nearby point;
+//  - support_line / support_plane: N shots in the ROI, LS fit, planarity check;
+//  - robust_plane: N shots in the neighbourhood, RANSAC + LS refit on inliers;
+//  - robust_line: a cross profile finds where the face is straight (a fillet
+//    is not), then N shots along the edge there, RANSAC + LS refit.
+#pragma once
+
+#include <cstddef>
+#include <deque>
+#include <optional>
+#include <variant>
+#include <vector>
+
+#include "tachy/core/corner_method.hpp"
+#include "tachy/core/corner_support_plan.hpp"
+
+namespace tachy::core {
+
+/// Measure here next.
+struct CornerRequest {
+  Direction direction;
+  CornerShotRole role = CornerShotRole::support;
+};
+
+using CornerStep = std::variant<CornerRequest, CornerResult, CornerFailure>;
+
+class CornerProcedure {
+ public:
+  /// Validates the options (finite target with V in (0.01, π − 0.01), counts,
+  /// radii, a face where automatic support is needed); a CornerFailure with
+  /// code "invalid_options" names the field otherwise.
+  static std::variant<CornerProcedure, CornerFailure> create(CornerOptions options);
+
+  /// The next request, or the final result/failure. Repeated calls without
+  /// feed() return the same request.
+  CornerStep next();
+  /// The reading of the last request; nullopt when the EDM found no target.
+  /// Precondition: next() returned a CornerRequest.
+  void feed(const std::optional<CornerObservation>& reading);
+
+  /// Shots planned so far plus those still to be planned (for progress).
+  std::size_t expected_shots() const;
+  const std::vector<CornerShot>& shots() const { return shots_; }
+  const CornerOptions& options() const { return options_; }
+
+ private:
+  enum class Phase { probes, measuring, profile, line, done };
+
+  explicit CornerProcedure(CornerOptions options);
+  void plan_initial();
+  /// Called when the queue ran dry: plans the next stage or finishes.
+  void advance();
+  void plan_after_probes();
+  void plan_line_after_profile();
+  void finish();
+  void fail(CornerFailure failure);
+  void queue(const FacePoints& points, CornerShotRole role);
+  std::vector<std::size_t> successful(CornerShotRole role, std::size_t from = 0) const;
+  /// The RANSAC consensus among the given shots (shot indices, ascending).
+  std::vector<std::size_t> consensus(const std::vector<std::size_t>& shots) const;
+
+  CornerOptions options_;
+  Phase phase_ = Phase::probes;
+  std::deque<CornerRequest> queue_;
+  std::vector<CornerShot> shots_;
+  std::optional<FaceModel> face_;
+  std::optional<CornerStep> final_;
+  std::size_t support_count_ = 0;
+  double profile_x_a_m_ = 0.0;       ///< robust_line: where the current cross profile runs
+  std::size_t profile_start_ = 0;    ///< robust_line: first shot of the current profile
+  std::optional<std::size_t> ring_start_;  ///< robust_plane: first shot of the second scale
+};
+
+}  // namespace tachy::core

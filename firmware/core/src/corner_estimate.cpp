@@ -1,0 +1,187 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "tachy/core/corner_estimate.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "tachy/geometry/line_fit.hpp"
+#include "tachy/geometry/line_geometry.hpp"
+#include "tachy/geometry/plane_fit.hpp"
+#include "tachy/geometry/ray.hpp"
+#include "tachy/geometry/spherical.hpp"
+
+namespace tachy::core {
+namespace {
+
+constexpr double kAngleStepRad = 1e-7;
+constexpr double kDistanceStepM = 1e-6;
+constexpr double kPlanarityFloorM = 1e-4;
+
+CornerFailure degenerate(std::string message) { return CornerFailure{"degenerate_geometry", std::move(message), {}}; }
+
+geometry::Ray view_ray(const Direction& target) {
+  return geometry::make_ray(Eigen::Vector3d::Zero(), geometry::direction_from_angles(target.hz_rad, target.v_rad));
+}
+
+Eigen::Vector3d xyz(const CornerObservation& o) { return geometry::xyz_from_polar({o.hz_rad, o.v_rad, o.distance_m}); }
+
+}  // namespace
+
+CornerModel corner_model(CornerMethod method) {
+  switch (method) {
+    case CornerMethod::direct:
+    case CornerMethod::nearby: return CornerModel::measured_point;
+    case CornerMethod::support_point: return CornerModel::support_point;
+    case CornerMethod::support_line:
+    case CornerMethod::robust_line: return CornerModel::line;
+    case CornerMethod::support_plane:
+    case CornerMethod::robust_plane: return CornerModel::plane;
+  }
+  return CornerModel::measured_point;
+}
+
+std::vector<Eigen::Vector3d> points_of(std::span<const CornerObservation> readings) {
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(readings.size());
+  for (const auto& r : readings) out.push_back(xyz(r));
+  return out;
+}
+
+std::variant<Eigen::Vector3d, CornerFailure> evaluate_corner(CornerModel model, const Direction& target,
+                                                             std::span<const CornerObservation> readings) {
+  const std::size_t minimum = model == CornerModel::line ? 2 : model == CornerModel::plane ? 3 : 1;
+  if (readings.size() < minimum) {
+    return CornerFailure{"invalid_options",
+                         fmt::format("this method needs at least {} support reading(s), got {}", minimum,
+                                     readings.size()),
+                         {}};
+  }
+  switch (model) {
+    case CornerModel::measured_point: return xyz(readings[0]);
+    case CornerModel::support_point:
+      // Eqn. 5.2: x₁ ≈ G(φ₁, θ₁, d₂).
+      return geometry::xyz_from_polar({target.hz_rad, target.v_rad, readings[0].distance_m});
+    case CornerModel::line: {
+      const auto points = points_of(readings);
+      auto fit = geometry::fit_line(points);
+      if (!fit) return degenerate("support line: " + fit.error().message);
+      auto closest = geometry::closest_point_on_line_to_ray(view_ray(target), fit->line);
+      if (!closest) return degenerate("support line: " + closest.error().message);
+      if (closest->status == geometry::RayLineStatus::kParallel) {
+        return degenerate("support line: the corner's view ray is parallel to the fitted line");
+      }
+      if (closest->status == geometry::RayLineStatus::kBehindOrigin) {
+        return degenerate("support line: the fitted line's closest approach lies behind the instrument");
+      }
+      // The thesis intersects the two lines in the least-squares sense and
+      // keeps the point on the view ray: the corner is where the user aimed.
+      return closest->on_ray;
+    }
+    case CornerModel::plane: {
+      const auto points = points_of(readings);
+      auto fit = geometry::fit_plane(points);
+      if (!fit) return degenerate("support plane: " + fit.error().message);
+      auto hit = geometry::intersect_ray_plane(view_ray(target), fit->plane);
+      if (!hit) return degenerate("support plane: " + hit.error().message);
+      if (hit->status == geometry::RayPlaneStatus::kParallel) {
+        return degenerate("support plane: the corner's view ray is parallel to the fitted plane (eqn. 5.11's "
+                          "denominator is zero)");
+      }
+      if (hit->status == geometry::RayPlaneStatus::kBehindOrigin) {
+        return degenerate("support plane: the view ray meets the fitted plane behind the instrument");
+      }
+      return hit->point;
+    }
+  }
+  return degenerate("unknown corner model");
+}
+
+std::variant<CornerEstimate, CornerFailure> estimate_corner(CornerModel model, const Direction& target,
+                                                            std::span<const CornerObservation> readings,
+                                                            const SensorUncertainty& sensor,
+                                                            double target_sigma_rad) {
+  auto centre = evaluate_corner(model, target, readings);
+  if (auto* failure = std::get_if<CornerFailure>(&centre)) return std::move(*failure);
+  CornerEstimate out;
+  out.point = std::get<Eigen::Vector3d>(centre);
+
+  // Σ is diagonal: every reading's errors are independent (separate encoder
+  // and EDM draws), so C = Σ_k (∂x/∂q_k)·σ_k²·(∂x/∂q_k)ᵀ.
+  std::vector<CornerObservation> moved(readings.begin(), readings.end());
+  Direction moved_target = target;
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  const auto add_term = [&](double& quantity, double step, double sigma) -> std::optional<CornerFailure> {
+    if (!(sigma > 0.0)) return std::nullopt;
+    const double saved = quantity;
+    quantity = saved + step;
+    auto plus = evaluate_corner(model, moved_target, moved);
+    quantity = saved - step;
+    auto minus = evaluate_corner(model, moved_target, moved);
+    quantity = saved;
+    if (auto* f = std::get_if<CornerFailure>(&plus)) return *f;
+    if (auto* f = std::get_if<CornerFailure>(&minus)) return *f;
+    const Eigen::Vector3d derivative =
+        (std::get<Eigen::Vector3d>(plus) - std::get<Eigen::Vector3d>(minus)) / (2.0 * step);
+    covariance += (sigma * sigma) * derivative * derivative.transpose();
+    return std::nullopt;
+  };
+  const bool uses_target = model != CornerModel::measured_point;
+  if (uses_target) {
+    if (auto f = add_term(moved_target.hz_rad, kAngleStepRad, target_sigma_rad)) return *f;
+    if (auto f = add_term(moved_target.v_rad, kAngleStepRad, target_sigma_rad)) return *f;
+  }
+  for (auto& reading : moved) {
+    // The support point method takes only the distance of its reading.
+    if (model != CornerModel::support_point) {
+      if (auto f = add_term(reading.hz_rad, kAngleStepRad, sensor.angle_sigma_rad)) return *f;
+      if (auto f = add_term(reading.v_rad, kAngleStepRad, sensor.angle_sigma_rad)) return *f;
+    }
+    if (auto f = add_term(reading.distance_m, kDistanceStepM, sensor.distance_sigma_m(reading.distance_m))) return *f;
+  }
+  out.covariance = covariance;
+  out.sigma_m = std::sqrt(std::max(0.0, covariance.trace()));
+
+  if (model == CornerModel::line || model == CornerModel::plane) {
+    const auto points = points_of(readings);
+    if (model == CornerModel::line) {
+      auto fit = geometry::fit_line(points);
+      if (fit) out.residuals_m = fit->residuals_m, out.rms_residual_m = fit->rms_m;
+    } else {
+      auto fit = geometry::fit_plane(points);
+      if (fit) out.residuals_m = fit->residuals_m, out.rms_residual_m = fit->rms_m;
+    }
+  }
+  return out;
+}
+
+std::optional<CornerFailure> check_planarity(CornerModel model, std::span<const double> residuals_m,
+                                             std::span<const CornerObservation> readings,
+                                             const SensorUncertainty& sensor, double factor) {
+  if (model != CornerModel::line && model != CornerModel::plane) return std::nullopt;
+  if (residuals_m.empty() || readings.empty()) return std::nullopt;
+  double sum_sq = 0.0;
+  for (const double r : residuals_m) sum_sq += r * r;
+  const double rms = std::sqrt(sum_sq / static_cast<double>(residuals_m.size()));
+  double sigma_sq = 0.0;
+  for (const auto& r : readings) {
+    const double s = sensor.distance_sigma_m(r.distance_m);
+    sigma_sq += s * s;
+  }
+  const double sigma_d = std::sqrt(sigma_sq / static_cast<double>(readings.size()));
+  const double limit = std::max(factor * sigma_d, kPlanarityFloorM);
+  if (rms <= limit) return std::nullopt;
+  const char* what = model == CornerModel::line ? "straight" : "planar";
+  return CornerFailure{
+      "surface_not_planar",
+      fmt::format("the support surface is not {}: RMS residual {:.2f} mm exceeds {} x the EDM sigma ({:.2f} mm), "
+                  "limit {:.2f} mm",
+                  what, rms * 1e3, factor, sigma_d * 1e3, limit * 1e3),
+      {{"rms_residual_m", rms},
+       {"limit_m", limit},
+       {"sigma_d_m", sigma_d},
+       {"factor", factor},
+       {"residuals_m", std::vector<double>(residuals_m.begin(), residuals_m.end())}}};
+}
+
+}  // namespace tachy::core

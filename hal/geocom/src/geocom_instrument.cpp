@@ -1,0 +1,535 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "tachy/geocom/geocom_instrument.hpp"
+
+#include <boost/asio/async_result.hpp>
+#include <boost/asio/co_spawn.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/asio/use_awaitable.hpp>
+#include <cmath>
+#include <exception>
+#include <fmt/format.h>
+#include <numbers>
+#include <stdexcept>
+#include <utility>
+
+#include "tachy/geocom/return_codes.hpp"
+
+namespace tachy::geocom {
+
+namespace asio = boost::asio;
+using SteadyTime = std::chrono::steady_clock;
+
+namespace {
+
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+/// Deadline of stop()'s own RPCs: a stop must not hang on a silent link.
+constexpr std::chrono::milliseconds kStopDeadline{5000};
+/// The abort character some clients send to end a running motor function
+/// (geocom.md "Framing": not in the manual; the instrument answers "?").
+constexpr std::string_view kAbortCharacter = "c";
+/// Distance reads per shot while the instrument answers "no distance yet" (1285).
+constexpr int kMaxDistanceReads = 4;
+
+hal::Error make_error(hal::ErrorCode code, std::string message) {
+  return hal::Error{code, std::move(message), std::nullopt};
+}
+
+bool unsupported(const hal::Error& e) { return e.code == hal::ErrorCode::not_supported; }
+
+bool is_code(const hal::Error& e, int rc) { return e.instrument_code && e.instrument_code->value == rc; }
+
+/// The reply of a call whose values are needed: 0 and the warnings pass with
+/// their quality flags; angles-only (1285) passes when `allow_angles_only`;
+/// anything else is the rc's error. Too few values is decode_error whatever
+/// the rc (instruments have sent `%R1P,0,0:0` where values were due).
+struct Judged {
+  RcOutcome outcome = RcOutcome::ok;
+  std::uint32_t flags = 0;
+};
+hal::Result<Judged> judge(const Reply& reply, const Rpc& rpc, std::size_t needed, bool allow_angles_only = false) {
+  const RcMeaning meaning = classify_return_code(reply.rc);
+  if (meaning.outcome == RcOutcome::error || (meaning.outcome == RcOutcome::angles_only && !allow_angles_only)) {
+    return error_from_return_code(reply.rc, rpc.name);
+  }
+  if (auto e = check_value_count(reply, needed)) {
+    hal::Error error = to_hal_error(*e);
+    error.message = fmt::format("{}: {} (rc {})", rpc.name, error.message, reply.rc);
+    error.instrument_code = instrument_code(reply.rc);
+    return error;
+  }
+  return Judged{meaning.outcome, meaning.flags};
+}
+
+hal::Error value_error(const Rpc& rpc, const ValueReader& reader) {
+  hal::Error e = to_hal_error(*reader.error());
+  e.message = fmt::format("{}: {}", rpc.name, e.message);
+  return e;
+}
+
+/// The parameters of a call. Built without an initializer_list: g++ 12
+/// rejects braced lists inside co_await expressions ("array used as initializer").
+template <typename... Args>
+std::vector<Param> params(Args... args) {
+  std::vector<Param> out;
+  out.reserve(sizeof...(Args));
+  (out.emplace_back(args), ...);
+  return out;
+}
+
+/// co_spawn wants a default-constructible result (for the exception path);
+/// hal::Result has none, an optional of it has.
+template <typename T>
+asio::awaitable<std::optional<hal::Result<T>>> as_optional(asio::awaitable<hal::Result<T>> op) {
+  co_return co_await std::move(op);
+}
+
+double wrap_two_pi(double a) {
+  double r = std::fmod(a, kTwoPi);
+  if (r < 0.0) r += kTwoPi;
+  return r >= kTwoPi ? 0.0 : r;
+}
+
+}  // namespace
+
+GeoComInstrument::GeoComInstrument(asio::any_io_executor executor, std::unique_ptr<ByteLink> link,
+                                   GeoComOptions options, TraceSink* trace)
+    : executor_(executor), options_(std::move(options)), op_timer_(executor) {
+  if (options_.position_tolerance_rad &&
+      (!std::isfinite(*options_.position_tolerance_rad) || *options_.position_tolerance_rad <= 0.0)) {
+    throw std::invalid_argument("GeoComInstrument: the position tolerance must be a positive angle");
+  }
+  channel_ = std::make_unique<RpcChannel>(executor, std::move(link), options_.channel, trace);
+  channel_->on_state_change = [this](LinkState state, const std::string& why) {
+    if (on_link_state) on_link_state(state, why);
+  };
+}
+
+GeoComInstrument::GeoComInstrument(asio::any_io_executor executor, std::unique_ptr<ByteLink> link,
+                                   GeoComOptions options, std::unique_ptr<TraceSink> trace)
+    : GeoComInstrument(executor, std::move(link), std::move(options), trace.get()) {
+  owned_trace_ = std::move(trace);
+}
+
+GeoComInstrument::~GeoComInstrument() {
+  alive_.reset();
+  op_timer_.cancel();
+}
+
+void GeoComInstrument::start() { channel_->start(); }
+void GeoComInstrument::shutdown() { channel_->shutdown(); }
+
+// --- operation plumbing --------------------------------------------------------------
+
+template <typename T, typename Body>
+void GeoComInstrument::run(OpKind kind, hal::Timeout timeout, hal::Handler<T> handler, Body body) {
+  auto shared = std::make_shared<hal::Handler<T>>(std::move(handler));
+  auto done = std::make_shared<bool>(false);
+  auto deliver = [executor = executor_, shared, done](hal::Result<T> result) {
+    if (*done) return;
+    *done = true;
+    asio::post(executor, [shared, result = std::move(result)]() mutable { (*shared)(std::move(result)); });
+  };
+  if (op_) {
+    deliver(make_error(hal::ErrorCode::busy, "the instrument is executing another operation"));
+    return;
+  }
+  const std::uint64_t id = ++next_op_;
+  const auto deadline = SteadyTime::now() + std::max(timeout, hal::Timeout(0));
+  op_ = ActiveOp{id, kind, deadline, [deliver](hal::Error e) { deliver(std::move(e)); }, std::nullopt};
+  op_timer_.expires_at(deadline);
+  std::weak_ptr<int> alive = alive_;
+  op_timer_.async_wait([this, alive, id, timeout](const boost::system::error_code& ec) {
+    if (ec || !alive.lock() || !current(id)) return;
+    abort_op(make_error(hal::ErrorCode::timeout,
+                        fmt::format("the instrument did not complete the operation within {} ms", timeout.count())));
+  });
+  asio::co_spawn(executor_, as_optional<T>(body(id)),
+                 [this, alive, id, deliver](std::exception_ptr ex, std::optional<hal::Result<T>> result) {
+                   if (!alive.lock()) return;
+                   if (current(id)) {
+                     op_.reset();
+                     op_timer_.cancel();
+                   }
+                   if (ex) {
+                     std::string what = "unknown exception";
+                     try {
+                       std::rethrow_exception(ex);
+                     } catch (const std::exception& e) {
+                       what = e.what();
+                     } catch (...) {
+                     }
+                     deliver(make_error(hal::ErrorCode::instrument_fault, "GeoCOM driver: " + what));
+                     return;
+                   }
+                   deliver(std::move(*result));
+                 });
+}
+
+void GeoComInstrument::abort_op(hal::Error error) {
+  if (!op_) return;
+  ActiveOp op = std::move(*op_);
+  op_.reset();
+  op_timer_.cancel();
+  op.abort(std::move(error));  // posted: the caller hears of it after this returns
+  if (op.call) channel_->cancel(*op.call);
+}
+
+GeoComInstrument::Op<Reply> GeoComInstrument::call(std::uint64_t op, const Rpc& rpc, std::vector<Param> params,
+                                                   CallClass call_class, SteadyTime::time_point deadline) {
+  if (op != 0) {
+    if (!current(op)) co_return make_error(hal::ErrorCode::cancelled, "the operation ended");
+    deadline = op_->deadline;
+  }
+  CallRequest request{rpc, std::move(params), call_class, deadline};
+  auto result = co_await asio::async_initiate<decltype(asio::use_awaitable), void(hal::Result<Reply>)>(
+      [this, op, &request](auto handler) {
+        auto bridged = std::make_shared<decltype(handler)>(std::move(handler));
+        const CallId id = channel_->async_call(std::move(request), [bridged](hal::Result<Reply> r) {
+          std::move(*bridged)(std::move(r));
+        });
+        if (op != 0 && current(op)) op_->call = id;
+      },
+      asio::use_awaitable);
+  if (op != 0) {
+    if (!current(op)) co_return make_error(hal::ErrorCode::cancelled, "the operation ended");
+    op_->call.reset();
+  }
+  co_return result;
+}
+
+// --- identity --------------------------------------------------------------------------
+
+GeoComInstrument::Op<InstrumentIdentity> GeoComInstrument::ensure_identity(std::uint64_t op) {
+  if (identity_ && identity_connection_ == channel_->connection()) co_return *identity_;
+  IdentityReplies replies;
+  // Each optional query: not_supported (3081, 27, 5) means "this model does
+  // not say"; any other failure ends the operation.
+  auto name = co_await call(op, rpc::kCsvGetInstrumentName, params(), CallClass::query);
+  if (!name) co_return name.error();
+  if (auto j = judge(*name, rpc::kCsvGetInstrumentName, 1); !j) co_return j.error();
+  {
+    ValueReader r(*name);
+    replies.name = r.next_string();
+    if (!r.ok()) co_return value_error(rpc::kCsvGetInstrumentName, r);
+  }
+  auto serial = co_await call(op, rpc::kCsvGetInstrumentNo, params(), CallClass::query);
+  if (!serial) co_return serial.error();
+  if (auto j = judge(*serial, rpc::kCsvGetInstrumentNo, 1); j) {
+    ValueReader r(*serial);
+    replies.serial = r.next_int();
+    if (!r.ok()) co_return value_error(rpc::kCsvGetInstrumentNo, r);
+  } else if (!unsupported(j.error())) {
+    co_return j.error();
+  }
+  for (const Rpc* version_rpc : {&rpc::kCsvGetSwVersion, &rpc::kComGetSwVersion}) {
+    auto reply = co_await call(op, *version_rpc, params(), CallClass::query);
+    if (!reply) co_return reply.error();
+    auto j = judge(*reply, *version_rpc, 3);
+    if (!j) {
+      if (unsupported(j.error())) continue;
+      co_return j.error();
+    }
+    ValueReader r(*reply);
+    SwVersion v;
+    v.release = static_cast<int>(r.next_int());
+    v.version = static_cast<int>(r.next_int());
+    v.subversion = static_cast<int>(r.next_int());
+    if (!r.ok()) co_return value_error(*version_rpc, r);
+    (version_rpc == &rpc::kCsvGetSwVersion ? replies.firmware : replies.geocom) = v;
+  }
+  auto config = co_await call(op, rpc::kCsvGetDeviceConfig, params(), CallClass::query);
+  if (!config) co_return config.error();
+  if (auto j = judge(*config, rpc::kCsvGetDeviceConfig, 2); j) {
+    ValueReader r(*config);
+    replies.device_class = static_cast<int>(r.next_int());
+    replies.capability_bits = static_cast<std::uint32_t>(r.next_int());
+    if (!r.ok()) co_return value_error(rpc::kCsvGetDeviceConfig, r);
+  } else if (!unsupported(j.error())) {
+    co_return j.error();
+  }
+  if (replies.device_class) {  // CSV_GetReflectorlessClass came with CSV_GetDeviceConfig (TPS1200)
+    auto rl = co_await call(op, rpc::kCsvGetReflectorlessClass, params(), CallClass::query);
+    if (!rl) co_return rl.error();
+    if (auto j = judge(*rl, rpc::kCsvGetReflectorlessClass, 1); j) {
+      ValueReader r(*rl);
+      replies.reflectorless_class = static_cast<int>(r.next_int());
+      if (!r.ok()) co_return value_error(rpc::kCsvGetReflectorlessClass, r);
+    } else if (!unsupported(j.error())) {
+      co_return j.error();
+    }
+  }
+  if (!current(op)) co_return make_error(hal::ErrorCode::cancelled, "the operation ended");
+  identity_ = make_identity(std::move(replies));
+  identity_connection_ = channel_->connection();
+  co_return *identity_;
+}
+
+GeoComInstrument::Op<bool> GeoComInstrument::prepare_connection(std::uint64_t op) {
+  if (prepared_connection_ == channel_->connection()) co_return true;
+  edm_mode_set_.reset();
+  target_type_set_ = false;
+  if (options_.position_tolerance_rad) {
+    const double tol = *options_.position_tolerance_rad;
+    auto reply = co_await call(op, rpc::kAutSetTol, params(tol, tol), CallClass::query);
+    if (!reply) co_return reply.error();
+    if (auto j = judge(*reply, rpc::kAutSetTol, 0); !j) co_return j.error();
+  }
+  if (!current(op)) co_return make_error(hal::ErrorCode::cancelled, "the operation ended");
+  prepared_connection_ = channel_->connection();
+  co_return true;
+}
+
+// --- operations ---------------------------------------------------------------------------
+
+void GeoComInstrument::async_info(hal::Timeout timeout, hal::Handler<hal::InstrumentInfo> handler) {
+  run<hal::InstrumentInfo>(OpKind::info, timeout, std::move(handler), [this](std::uint64_t op) { return do_info(op); });
+}
+
+GeoComInstrument::Op<hal::InstrumentInfo> GeoComInstrument::do_info(std::uint64_t op) {
+  identity_.reset();  // info always asks again: the instrument may have been swapped
+  auto id = co_await ensure_identity(op);
+  if (!id) co_return id.error();
+  hal::InstrumentInfo info;
+  info.model = id->replies.name;
+  info.serial = id->replies.serial ? std::to_string(*id->replies.serial) : std::string{};
+  std::string firmware = id->replies.firmware ? to_string(*id->replies.firmware) : std::string{"unknown"};
+  if (id->replies.geocom) firmware += " (GeoCOM " + to_string(*id->replies.geocom) + ")";
+  info.firmware = fmt::format("{}, {} generation", firmware, to_string(id->generation));
+  info.capabilities = id->capabilities;
+  info.simulated = false;  // the driver cannot tell an emulator from an instrument
+  co_return info;
+}
+
+void GeoComInstrument::async_angles(hal::Timeout timeout, hal::Handler<hal::Angles> handler) {
+  run<hal::Angles>(OpKind::angles, timeout, std::move(handler), [this](std::uint64_t op) { return do_angles(op); });
+}
+
+GeoComInstrument::Op<hal::Angles> GeoComInstrument::do_angles(std::uint64_t op) { co_return co_await read_angles(op); }
+
+GeoComInstrument::Op<hal::Angles> GeoComInstrument::read_angles(std::uint64_t op) {
+  // TMC_GetAngle5 (hz, v) is the lean query; models without it get TMC_GetAngle1.
+  const Rpc& rpc = angle5_unavailable_ ? rpc::kTmcGetAngle1 : rpc::kTmcGetAngle5;
+  auto reply = co_await call(op, rpc, params(options_.inc_mode), CallClass::query);
+  if (!reply) co_return reply.error();
+  auto j = judge(*reply, rpc, rpc.reply_values);
+  if (!j) {
+    if (&rpc == &rpc::kTmcGetAngle5 && is_code(j.error(), grc::kComProcUnavail)) {
+      angle5_unavailable_ = true;
+      co_return co_await read_angles(op);
+    }
+    co_return j.error();
+  }
+  ValueReader r(*reply);
+  hal::Angles a;
+  a.hz_rad = r.next_double();
+  a.v_rad = r.next_double();
+  if (!r.ok()) co_return value_error(rpc, r);
+  a.time = clock_.now();
+  co_return a;
+}
+
+void GeoComInstrument::async_move_to(double hz_rad, double v_rad, hal::Timeout timeout,
+                                     hal::Handler<hal::MoveResult> handler) {
+  if (!std::isfinite(hz_rad) || !std::isfinite(v_rad) || v_rad <= 0.0 || v_rad >= kTwoPi) {
+    const auto error = make_error(hal::ErrorCode::out_of_range,
+                                  fmt::format("move_to: hz must be finite and v in (0, 2π), got hz {} v {}", hz_rad, v_rad));
+    asio::post(executor_, [handler = std::move(handler), error] { handler(error); });
+    return;
+  }
+  run<hal::MoveResult>(OpKind::move, timeout, std::move(handler),
+                       [this, hz = wrap_two_pi(hz_rad), v_rad](std::uint64_t op) { return do_move(op, hz, v_rad); });
+}
+
+GeoComInstrument::Op<hal::MoveResult> GeoComInstrument::do_move(std::uint64_t op, double hz_rad, double v_rad) {
+  auto id = co_await ensure_identity(op);
+  if (!id) co_return id.error();
+  if (!id->capabilities.motorized) {
+    co_return make_error(hal::ErrorCode::not_supported, fmt::format("{} reports no motorisation", id->replies.name));
+  }
+  if (auto prepared = co_await prepare_connection(op); !prepared) co_return prepared.error();
+  const auto started = SteadyTime::now();
+  const Rpc& rpc = rpc::kAutMakePositioning;
+  auto reply = co_await call(op, rpc, params(hz_rad, v_rad, options_.pos_mode, 0, 0), CallClass::positioning);
+  if (!reply) co_return reply.error();
+  if (auto j = judge(*reply, rpc, 0); !j) co_return j.error();
+  hal::MoveResult result;
+  result.instrument_duration = SteadyTime::now() - started;
+  if (options_.read_angles_after_move) {
+    auto reached = co_await read_angles(op);
+    if (!reached) co_return reached.error();
+    result.reached = *reached;
+  } else {
+    result.reached = hal::Angles{hz_rad, v_rad, clock_.now()};
+  }
+  co_return result;
+}
+
+void GeoComInstrument::async_measure(hal::EdmMode mode, hal::Timeout timeout, hal::Handler<hal::Measurement> handler) {
+  run<hal::Measurement>(OpKind::measure, timeout, std::move(handler),
+                        [this, mode](std::uint64_t op) { return do_measure(op, mode); });
+}
+
+GeoComInstrument::Op<hal::Measurement> GeoComInstrument::do_measure(std::uint64_t op, hal::EdmMode mode) {
+  auto id = co_await ensure_identity(op);
+  if (!id) co_return id.error();
+  if (auto prepared = co_await prepare_connection(op); !prepared) co_return prepared.error();
+  // 1. The program: BAP target type + measurement program on Nova, else
+  //    TMC_SetEdmMode; each sent only when it changes on this connection.
+  if (edm_mode_set_ != mode) {
+    bool done = false;
+    if (identity_ && identity_->use_bap) {
+      bool bap_ok = true;
+      if (!target_type_set_) {
+        auto reply = co_await call(op, rpc::kBapSetTargetType, params(bap::kTargetReflectorless), CallClass::query);
+        if (!reply) co_return reply.error();
+        if (auto j = judge(*reply, rpc::kBapSetTargetType, 0); !j) {
+          if (!is_code(j.error(), grc::kComProcUnavail)) co_return j.error();
+          bap_ok = false;
+        } else {
+          target_type_set_ = true;
+        }
+      }
+      if (bap_ok) {
+        auto reply = co_await call(op, rpc::kBapSetMeasPrg, params(bap_meas_prg_number(mode)), CallClass::query);
+        if (!reply) co_return reply.error();
+        if (auto j = judge(*reply, rpc::kBapSetMeasPrg, 0); !j) {
+          if (!is_code(j.error(), grc::kComProcUnavail)) co_return j.error();
+          bap_ok = false;
+        } else {
+          done = true;
+        }
+      }
+      if (!bap_ok && identity_) identity_->use_bap = false;  // firmware without BAP: the TMC path from now on
+    }
+    if (!done) {
+      const int number = tmc_edm_mode_number(id->generation, mode);
+      auto reply = co_await call(op, rpc::kTmcSetEdmMode, params(number), CallClass::query);
+      if (!reply) co_return reply.error();
+      if (auto j = judge(*reply, rpc::kTmcSetEdmMode, 0); !j) co_return j.error();
+    }
+    edm_mode_set_ = mode;
+  }
+  // 2. Shoot: TMC_DoMeasure(TMC_DEF_DIST), then read what it stored.
+  const auto started = SteadyTime::now();
+  {
+    auto reply = co_await call(op, rpc::kTmcDoMeasure, params(do_measure::kDefaultDistance, options_.inc_mode),
+                               CallClass::distance);
+    if (!reply) co_return reply.error();
+    if (auto j = judge(*reply, rpc::kTmcDoMeasure, 0); !j) co_return j.error();
+  }
+  // The instrument waits up to wait_ms for the distance; leave the link a
+  // second of the deadline to bring the answer back. 1285 (angles, no
+  // distance yet) while the deadline leaves time means the shot is still
+  // running: ask again (at most kMaxDistanceReads times).
+  const bool full = id->generation != Generation::tps1100 && !full_meas_unavailable_;
+  hal::Result<Reply> reply = make_error(hal::ErrorCode::timeout, "no distance read");
+  for (int read = 0; read < kMaxDistanceReads; ++read) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        op_ ? op_->deadline - SteadyTime::now() : std::chrono::milliseconds(0));
+    const auto wait_ms = std::clamp<std::int64_t>(left.count() - 1000, 0, options_.channel.timeouts.distance.count());
+    const Rpc& rpc = full && !full_meas_unavailable_ ? rpc::kTmcGetFullMeas : rpc::kTmcGetSimpleMea;
+    reply = co_await call(op, rpc, params(static_cast<long long>(wait_ms), options_.inc_mode), CallClass::distance);
+    if (!reply) co_return reply.error();
+    if (&rpc == &rpc::kTmcGetFullMeas && reply->rc == grc::kComProcUnavail) {
+      full_meas_unavailable_ = true;  // firmware without TMC_GetFullMeas: TMC_GetSimpleMea from now on
+      --read;
+      continue;
+    }
+    const bool more_time = op_ && op_->deadline - SteadyTime::now() > std::chrono::milliseconds(1500);
+    if (reply->rc != grc::kTmcAngleOk || !more_time) break;
+  }
+  const Rpc& used = full_meas_unavailable_ || !full ? rpc::kTmcGetSimpleMea : rpc::kTmcGetFullMeas;
+  auto j = judge(*reply, used, used.reply_values, /*allow_angles_only=*/true);
+  if (!j) co_return j.error();
+  ValueReader r(*reply);
+  hal::Measurement m;
+  if (j->outcome == RcOutcome::angles_only) {
+    // 1285: the angles are valid but there is no distance. A Measurement
+    // without a distance does not exist in the HAL, so this is no_target;
+    // the angles go into the message for the log.
+    const double hz = r.next_double();
+    const double v = r.next_double();
+    if (!r.ok()) co_return value_error(used, r);
+    hal::Error e = error_from_return_code(reply->rc, used.name);
+    e.code = hal::ErrorCode::no_target;
+    e.message += fmt::format(" (angles valid: hz {:.6f} rad, v {:.6f} rad; no distance)", hz, v);
+    co_return e;
+  }
+  m.hz_rad = r.next_double();
+  m.v_rad = r.next_double();
+  if (&used == &rpc::kTmcGetFullMeas) {
+    r.next_double();  // ang_acc
+    r.next_double();  // cross_incl
+    r.next_double();  // length_incl
+    r.next_double();  // incl_acc
+  }
+  m.distance_m = r.next_double();
+  if (!r.ok()) co_return value_error(used, r);
+  m.mode = mode;
+  m.time = clock_.now();
+  m.instrument_duration = SteadyTime::now() - started;
+  m.flags = j->flags;
+  if (reply->rc != grc::kOk) m.instrument_code = instrument_code(reply->rc);
+  co_return m;
+}
+
+void GeoComInstrument::async_laser(bool on, hal::Timeout timeout, hal::Handler<hal::Done> handler) {
+  run<hal::Done>(OpKind::laser, timeout, std::move(handler), [this, on](std::uint64_t op) { return do_laser(op, on); });
+}
+
+GeoComInstrument::Op<hal::Done> GeoComInstrument::do_laser(std::uint64_t op, bool on) {
+  auto reply = co_await call(op, rpc::kEdmLaserpointer, params(on ? 1 : 0), CallClass::query);
+  if (!reply) co_return reply.error();
+  if (auto j = judge(*reply, rpc::kEdmLaserpointer, 0); !j) co_return j.error();
+  co_return hal::Done{};
+}
+
+void GeoComInstrument::async_capture(hal::Timeout, hal::Handler<hal::CameraImage> handler) {
+  // CAM_TakeImage (23623) stores the image on the instrument; GeoCOM has no
+  // call that returns the pixels, so there is nothing to capture into.
+  const bool camera = identity_ && identity_->has_camera;
+  auto error = make_error(hal::ErrorCode::not_supported,
+                          camera ? "the instrument has a camera, but GeoCOM keeps its images on the instrument "
+                                   "(CAM_TakeImage returns no pixels)"
+                                 : "this instrument reports no camera");
+  asio::post(executor_, [handler = std::move(handler), error] { handler(error); });
+}
+
+void GeoComInstrument::async_stop(hal::Handler<hal::Done> handler) {
+  std::optional<OpKind> stopped;
+  if (op_) {
+    stopped = op_->kind;
+    abort_op(make_error(hal::ErrorCode::cancelled, "stopped by stop()"));
+  }
+  std::weak_ptr<int> alive = alive_;
+  auto shared = std::make_shared<hal::Handler<hal::Done>>(std::move(handler));
+  // Posted after the cancellation, so the caller sees that first.
+  asio::co_spawn(executor_, as_optional<hal::Done>(do_stop(stopped)),
+                 [executor = executor_, shared](std::exception_ptr ex, std::optional<hal::Result<hal::Done>> result) {
+                   if (ex || !result) result = make_error(hal::ErrorCode::instrument_fault, "GeoCOM driver: stop failed");
+                   asio::post(executor, [shared, result = std::move(*result)] { (*shared)(result); });
+                 });
+}
+
+GeoComInstrument::Op<hal::Done> GeoComInstrument::do_stop(std::optional<OpKind> stopped) {
+  const LinkState state = channel_->state();
+  if (state == LinkState::reconnecting || state == LinkState::closed) {
+    co_return make_error(hal::ErrorCode::link_down, "stop: the link to the instrument is down");
+  }
+  const auto deadline = SteadyTime::now() + kStopDeadline;
+  if (stopped == OpKind::move) {
+    if (options_.abort_character) channel_->send_raw(std::string(kAbortCharacter));
+    // MOT_StopController ends motion under the motor controller; with no
+    // controller running the instrument reports so, which is not a failure
+    // of the stop.
+    auto reply = co_await call(0, rpc::kMotStopController, params(0), CallClass::query, deadline);
+    if (!reply) co_return reply.error();
+  } else if (stopped == OpKind::measure) {
+    auto reply = co_await call(0, rpc::kTmcDoMeasure, params(do_measure::kStop, options_.inc_mode), CallClass::query,
+                               deadline);
+    if (!reply) co_return reply.error();
+  }
+  co_return hal::Done{};
+}
+
+}  // namespace tachy::geocom

@@ -1,0 +1,438 @@
+// SPDX-License-Identifier: Apache-2.0
+// tachy-lab support-mcs: the Monte-Carlo study of thesis 5.2.1 (Tables 5.1–5.4,
+// fig. 5.10) on tachy's simulated instrument, with the very procedure the
+// device runs (core/corner_procedure.hpp) driven in a synchronous loop.
+//
+// Cells: incident angle {0.5π, 0.25π} × surface {planar, uneven, fillet}
+// (sim_hal scenes/corner_target.hpp, Table 5.3) × noise {n1, n2} (Table 5.2)
+// × method {direct, nearby, support_point, support_line, support_plane,
+// robust_line, robust_plane}. Every test of a cell is independent: its random
+// draws (instrument noise, the uneven surface, the plain methods' support
+// picks) come from splitmix64(seed, cell, test), so a shard computes exactly
+// the tests the full run would, and `tachy-lab merge` recombines them.
+#include <fmt/format.h>
+
+#include <array>
+#include <atomic>
+#include <boost/asio/io_context.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "lab_command.hpp"
+#include "support_mcs_plot.hpp"
+#include "tachy/core/corner_procedure.hpp"
+#include "tachy/geometry/angles.hpp"
+#include "tachy/geometry/spherical.hpp"
+#include "tachy/sim/instrument_profile.hpp"
+#include "tachy/sim/noise_model.hpp"
+#include "tachy/sim/scenes/corner_target.hpp"
+#include "tachy/sim/sim_instrument.hpp"
+
+namespace tachy::lab {
+namespace {
+
+using core::CornerMethod;
+using sim::scenes::TargetSurface;
+
+struct AngleSetting {
+  const char* label;
+  double rad;
+};
+constexpr std::array<AngleSetting, 2> kAngles{{{"0.5pi", geometry::kPi / 2}, {"0.25pi", geometry::kPi / 4}}};
+constexpr std::array<TargetSurface, 3> kSurfaces{TargetSurface::planar, TargetSurface::uneven, TargetSurface::fillet};
+constexpr std::array<const char*, 3> kSurfaceLabels{"planar", "uneven", "fillet"};
+constexpr std::array<const char*, 2> kNoiseLabels{"n1", "n2"};
+// Table 5.2: n2 is u_a = 0.75 mm, u_p = 10 ppm on the EDM; angles noise-free.
+constexpr double kN2Ua_m = 0.75e-3;
+constexpr double kN2Up_ppm = 10.0;
+// Table 5.3: 2.5 mm between the nearby point and the corner.
+constexpr double kNearbyOffset_m = 2.5e-3;
+constexpr std::size_t kMaxTests = 100000;
+constexpr double kDirectInset_rad = 1e-7;
+
+// Thesis Table 5.4 (d̄ and σ(d), n1 then n2) for the five plain methods, in
+// [angle][surface][method] order.
+struct ThesisCell {
+  double d_n1, s_n1, d_n2, s_n2;
+};
+constexpr ThesisCell kThesis[2][3][5] = {
+    {{{1.961e-06, 4.257e-21, 6.076e-04, 4.114e-04},
+      {2.500e-03, 4.359e-18, 2.595e-03, 1.154e-04},
+      {7.052e-05, 9.535e-20, 5.652e-04, 4.201e-04},
+      {1.336e-06, 6.385e-22, 5.137e-04, 3.732e-04},
+      {1.527e-06, 1.915e-21, 1.277e-03, 9.642e-04}},
+     {{7.668e-07, 1.064e-22, 6.260e-04, 4.689e-04},
+      {2.512e-03, 5.666e-18, 2.597e-03, 1.419e-04},
+      {4.770e-04, 9.807e-19, 6.852e-04, 4.687e-04},
+      {5.816e-03, 9.589e-18, 5.971e-03, 5.282e-04},
+      {5.011e-03, 5.230e-18, 8.460e-03, 1.158e-03}},
+     {{5.338e-08, 1.197e-22, 6.112e-04, 4.774e-04},
+      {2.495e-03, 3.051e-18, 2.608e-03, 1.895e-04},
+      {7.243e-05, 5.448e-20, 6.148e-04, 4.616e-04},
+      {1.599e-02, 1.395e-17, 1.320e-02, 5.923e-04},
+      {3.003e-02, 6.974e-17, 1.055e-02, 1.020e-03}}},
+    {{{1.527e-07, 0, 5.453e-04, 4.290e-04},
+      {2.500e-03, 1.743e-18, 2.580e-03, 3.385e-04},
+      {1.250e-03, 0, 1.337e-03, 7.076e-04},
+      {2.770e-07, 0, 5.306e-04, 4.124e-04},
+      {6.443e-09, 4.988e-24, 7.783e-04, 5.983e-04}},
+     {{1.937e-07, 1.862e-22, 6.223e-04, 4.588e-04},
+      {2.491e-03, 5.230e-18, 2.728e-03, 4.731e-04},
+      {1.799e-03, 2.179e-18, 1.640e-03, 7.980e-04},
+      {1.273e-03, 1.308e-18, 2.950e-03, 5.019e-04},
+      {4.674e-04, 4.359e-19, 2.874e-02, 1.933e-03}},
+     {{1.527e-07, 0, 6.047e-04, 4.769e-04},
+      {2.575e-03, 6.974e-18, 2.650e-03, 4.088e-04},
+      {1.326e-03, 0, 1.361e-03, 7.446e-04},
+      {1.565e-02, 0, 4.244e-02, 8.440e-04},
+      {2.919e-02, 0, 1.936e-02, 9.770e-04}}}};
+
+struct Options {
+  std::size_t tests = 100;
+  std::uint64_t seed = 52;
+  bool json = false;
+  std::string plot_file;
+  std::string shard = "1/1";
+  int threads = 2;
+};
+
+/// One group of tests sharing a scene: (angle, surface, noise, test index).
+struct Item {
+  std::size_t angle, surface, noise, test;
+};
+
+struct Outcome {
+  bool ok = false;
+  double error_m = 0.0;
+  double sigma_m = 0.0;
+  double support_distance_m = 0.0;
+  std::string failure;
+};
+
+std::uint64_t mix(std::uint64_t a, std::uint64_t b) { return sim::splitmix64_mix(a ^ sim::splitmix64_mix(b + 0x9e37)); }
+
+/// Waits for one HAL completion on a private io_context: the simulator in
+/// instant mode posts its completion, and run() returns once it was handled.
+template <typename T, typename Start>
+hal::Result<T> wait_for(boost::asio::io_context& io, Start&& start) {
+  std::optional<hal::Result<T>> out;
+  start([&out](hal::Result<T> r) { out.emplace(std::move(r)); });
+  io.restart();
+  io.run();
+  if (!out) throw std::logic_error("simulator did not complete an operation");
+  return std::move(*out);
+}
+
+sim::InstrumentProfile study_profile(std::size_t noise) {
+  sim::InstrumentProfile p = sim::builtin_profile("thesis-mcs");
+  p.angles.sensor_sigma_rad = 0.0;  // Table 5.2: angle sensors noise-free in n1 and n2
+  p.angles.actuator_sigma_rad = 0.0;
+  p.edm.u1_m = noise == 0 ? 0.0 : kN2Ua_m;
+  p.edm.u2_ppm = noise == 0 ? 0.0 : kN2Up_ppm;
+  return p;
+}
+
+core::CornerOptions study_options(CornerMethod method, const sim::InstrumentProfile& p, std::uint64_t seed) {
+  core::CornerOptions o;
+  o.method = method;
+  o.target = {0.0, geometry::kPi / 2};  // the IP straight ahead (scenes/corner_target.hpp)
+  o.face = core::CornerFace{-1, +1};    // the plate lies left of and below the IP
+  o.sensor = {p.angles.sensor_sigma_rad, p.edm.u1_m, p.edm.u2_ppm * 1e-6};
+  const auto& beam = p.edm.beam;
+  o.footprint = {std::max(beam.exit_diameter_h_m, beam.exit_diameter_v_m) / 2,
+                 std::max(beam.divergence_h_rad, beam.divergence_v_rad) / 2};
+  if (method == CornerMethod::direct) {
+    // The thesis measures its reference through a temporary modification of
+    // the target and, in the MCS, colliders inflated by 0.05 mm (5.2.1.3) so
+    // that a ray at the corner vertex hits. tachy's watertight ray test has
+    // no such gaps, but a ray through the very vertex of an open sheet may
+    // pass; aiming 1e-7 rad (1 µm at 10 m) inside the face does what the
+    // inflation did.
+    o.target = core::offset_direction(o.target, *o.face, kDirectInset_rad, kDirectInset_rad);
+  }
+  o.nearby_offset_m = kNearbyOffset_m;
+  o.roi_radius_m = sim::scenes::kTargetRoiRadius_m;
+  // The thesis' plain methods had no planarity check (5.3); the robust ones do.
+  o.planarity_check = core::is_robust_method(method);
+  o.seed = seed;
+  return o;
+}
+
+/// Runs one corner measurement on the simulator, as the device job does:
+/// move, measure, feed the procedure.
+Outcome run_corner(sim::SimInstrument& instrument, boost::asio::io_context& io, const core::CornerOptions& options,
+                   const Eigen::Vector3d& truth) {
+  auto created = core::CornerProcedure::create(options);
+  if (auto* f = std::get_if<core::CornerFailure>(&created)) return {false, 0, 0, 0, f->code};
+  auto& procedure = std::get<core::CornerProcedure>(created);
+  const hal::Timeout timeout{std::chrono::seconds(60)};
+  for (;;) {
+    auto step = procedure.next();
+    if (auto* request = std::get_if<core::CornerRequest>(&step)) {
+      auto moved = wait_for<hal::MoveResult>(io, [&](auto handler) {
+        instrument.async_move_to(request->direction.hz_rad, request->direction.v_rad, timeout, std::move(handler));
+      });
+      if (!moved) return {false, 0, 0, 0, "move failed: " + moved.error().message};
+      auto shot = wait_for<hal::Measurement>(
+          io, [&](auto handler) { instrument.async_measure(hal::EdmMode::standard, timeout, std::move(handler)); });
+      if (shot) {
+        procedure.feed(core::CornerObservation{shot->hz_rad, shot->v_rad, shot->distance_m});
+      } else if (shot.error().code == hal::ErrorCode::no_target) {
+        procedure.feed(std::nullopt);
+      } else {
+        return {false, 0, 0, 0, "measure failed: " + shot.error().message};
+      }
+      continue;
+    }
+    if (auto* f = std::get_if<core::CornerFailure>(&step)) return {false, 0, 0, 0, f->code};
+    const auto& r = std::get<core::CornerResult>(step);
+    Outcome out;
+    out.ok = true;
+    out.error_m = (r.point - truth).norm();
+    out.sigma_m = r.sigma_m;
+    // Table 5.4's first column: the support shots' distance from the true corner.
+    double sum = 0.0;
+    for (const auto i : r.support_indices) {
+      const auto& o = *r.shots[i].observation;
+      sum += (geometry::xyz_from_polar({o.hz_rad, o.v_rad, o.distance_m}) - truth).norm();
+    }
+    out.support_distance_m = r.support_indices.empty() ? 0.0 : sum / static_cast<double>(r.support_indices.size());
+    return out;
+  }
+}
+
+/// A worker: its own io_context, scenes and simulators.
+void run_items(const Options& opt, const std::vector<Item>& items, std::size_t first, std::size_t stride,
+               std::vector<std::vector<Outcome>>& results) {
+  boost::asio::io_context io;
+  std::map<std::pair<std::size_t, std::size_t>, std::pair<std::shared_ptr<const sim::Scene>,
+                                                          std::shared_ptr<const sim::SceneRaycaster>>>
+      cache;
+  const auto& methods = core::all_corner_methods();
+  for (std::size_t k = first; k < items.size(); k += stride) {
+    const Item& it = items[k];
+    auto params = sim::scenes::corner_target_defaults(kSurfaces[it.surface]);
+    params.incident_angle_rad = kAngles[it.angle].rad;
+    std::shared_ptr<const sim::Scene> scene;
+    std::shared_ptr<const sim::SceneRaycaster> raycaster;
+    if (kSurfaces[it.surface] == TargetSurface::uneven) {
+      // A new uneven surface for every test, the same at both angles and noises.
+      params.seed = mix(opt.seed, 1000003 + it.test);
+      scene = std::make_shared<const sim::Scene>(sim::scenes::make_corner_target_scene(params));
+      raycaster = sim::make_raycaster(scene);
+    } else {
+      auto& entry = cache[{it.angle, it.surface}];
+      if (!entry.first) {
+        entry.first = std::make_shared<const sim::Scene>(sim::scenes::make_corner_target_scene(params));
+        entry.second = sim::make_raycaster(entry.first);
+      }
+      scene = entry.first;
+      raycaster = entry.second;
+    }
+    const Eigen::Vector3d truth = scene->corners.front().p_world;  // "ip"; station = world frame
+    const sim::InstrumentProfile profile = study_profile(it.noise);
+    auto& out = results[k];
+    out.resize(methods.size());
+    for (std::size_t m = 0; m < methods.size(); ++m) {
+      const std::uint64_t test_seed =
+          mix(mix(mix(mix(opt.seed, it.angle), it.surface * 2 + it.noise), m), it.test);
+      sim::SimOptions so;
+      so.seed = test_seed;
+      sim::SimInstrument instrument(io.get_executor(), scene, raycaster, profile, so);
+      out[m] = run_corner(instrument, io, study_options(methods[m], profile, test_seed), truth);
+    }
+  }
+}
+
+struct CellSummary {
+  std::size_t angle, surface, noise, method;
+  std::vector<double> errors;
+  std::size_t failures = 0;
+  std::map<std::string, std::size_t> failure_codes;
+  double mean = 0, sigma = 0, support = 0, coverage = 0;
+};
+
+std::pair<std::size_t, std::size_t> parse_shard(const std::string& text) {
+  const auto slash = text.find('/');
+  std::size_t i = 0, n = 0;
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("no slash");
+    i = std::stoul(text.substr(0, slash));
+    n = std::stoul(text.substr(slash + 1));
+  } catch (const std::exception&) {
+    throw CLI::ValidationError("--shard", "expected i/n with 1 <= i <= n, e.g. 2/8, got '" + text + "'");
+  }
+  if (n < 1 || i < 1 || i > n || n > 100000) {
+    throw CLI::ValidationError("--shard", "expected i/n with 1 <= i <= n <= 100000, got '" + text + "'");
+  }
+  return {i, n};
+}
+
+int run(const Options& opt) {
+  const auto [shard_i, shard_n] = parse_shard(opt.shard);
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<Item> all;
+  for (std::size_t a = 0; a < kAngles.size(); ++a)
+    for (std::size_t s = 0; s < kSurfaces.size(); ++s)
+      for (std::size_t n = 0; n < kNoiseLabels.size(); ++n)
+        for (std::size_t t = 0; t < opt.tests; ++t) all.push_back({a, s, n, t});
+  std::vector<Item> items;
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    if (k % shard_n == shard_i - 1) items.push_back(all[k]);
+  }
+  std::vector<std::vector<Outcome>> results(items.size());
+  const std::size_t workers = static_cast<std::size_t>(std::max(1, opt.threads));
+  std::vector<std::thread> threads;
+  std::vector<std::exception_ptr> errors(workers);
+  for (std::size_t w = 0; w < workers; ++w) {
+    threads.emplace_back([&, w] {
+      try {
+        run_items(opt, items, w, workers, results);
+      } catch (...) {
+        errors[w] = std::current_exception();
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  for (auto& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+
+  // Summaries in the cell order; accumulated in item order, so the
+  // numbers do not depend on the thread count.
+  const auto& methods = core::all_corner_methods();
+  std::vector<CellSummary> cells;
+  std::map<std::array<std::size_t, 4>, std::size_t> index;
+  for (std::size_t a = 0; a < kAngles.size(); ++a)
+    for (std::size_t s = 0; s < kSurfaces.size(); ++s)
+      for (std::size_t n = 0; n < kNoiseLabels.size(); ++n)
+        for (std::size_t m = 0; m < methods.size(); ++m) {
+          index[{a, s, n, m}] = cells.size();
+          cells.push_back({a, s, n, m, {}, 0, {}, 0, 0, 0, 0});
+        }
+  std::vector<double> sum_support(cells.size(), 0.0), covered(cells.size(), 0.0);
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    const Item& it = items[k];
+    for (std::size_t m = 0; m < methods.size(); ++m) {
+      const std::size_t c = index[{it.angle, it.surface, it.noise, m}];
+      const Outcome& o = results[k][m];
+      if (!o.ok) {
+        ++cells[c].failures;
+        ++cells[c].failure_codes[o.failure];
+        continue;
+      }
+      cells[c].errors.push_back(o.error_m);
+      sum_support[c] += o.support_distance_m;
+      if (o.error_m <= 2.0 * o.sigma_m) covered[c] += 1.0;
+    }
+  }
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    auto& cell = cells[c];
+    const double n = static_cast<double>(cell.errors.size());
+    if (cell.errors.empty()) continue;
+    double sum = 0.0;
+    for (const double e : cell.errors) sum += e;
+    cell.mean = sum / n;
+    double sq = 0.0;
+    for (const double e : cell.errors) sq += (e - cell.mean) * (e - cell.mean);
+    cell.sigma = cell.errors.size() > 1 ? std::sqrt(sq / (n - 1.0)) : 0.0;  // unbiased, eqn. 5.17
+    cell.support = sum_support[c] / n;
+    cell.coverage = covered[c] / n;
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  for (const auto& cell : cells) {
+    if (cell.failures == 0) continue;
+    std::string codes;
+    for (const auto& [code, count] : cell.failure_codes) codes += fmt::format(" {}x{}", count, code);
+    std::fprintf(stderr, "support-mcs: %s %s %s %s: %zu test(s) without a result:%s\n", kAngles[cell.angle].label,
+                 kSurfaceLabels[cell.surface], kNoiseLabels[cell.noise],
+                 std::string(core::to_string(methods[cell.method])).c_str(), cell.failures, codes.c_str());
+  }
+
+  if (!opt.plot_file.empty()) {
+    std::vector<BoxGroup> groups;
+    for (std::size_t a = 0; a < kAngles.size(); ++a)
+      for (std::size_t s = 0; s < kSurfaces.size(); ++s) {
+        BoxGroup g;
+        g.title = fmt::format("{} {} (n2)", kAngles[a].label, kSurfaceLabels[s]);
+        for (std::size_t m = 0; m < methods.size(); ++m) {
+          g.labels.emplace_back(core::to_string(methods[m]));
+          g.values.push_back(cells[index[{a, s, 1, m}]].errors);
+          g.highlight.push_back(methods[m] == CornerMethod::nearby);
+        }
+        groups.push_back(std::move(g));
+      }
+    std::ofstream file(opt.plot_file);
+    if (!file) throw std::runtime_error("cannot write " + opt.plot_file);
+    file << render_box_plot_svg("tachy-lab support-mcs: corner error |x_ref - x_est| [m], EDM noise n2 "
+                                "(cf. thesis fig. 5.10; nearby in red)",
+                                groups, 3);
+  }
+
+  if (opt.json) {
+    nlohmann::json out;
+    out["cells"] = nlohmann::json::array();
+    for (const auto& cell : cells) {
+      out["cells"].push_back({{"angle", kAngles[cell.angle].label},
+                              {"surface", kSurfaceLabels[cell.surface]},
+                              {"noise", kNoiseLabels[cell.noise]},
+                              {"method", std::string(core::to_string(methods[cell.method]))},
+                              {"tests", cell.errors.size()},
+                              {"mean_error_m", cell.mean},
+                              {"d_sigma_m", cell.sigma},
+                              {"support_distance_m", cell.support},
+                              {"coverage_2sigma", cell.coverage}});
+    }
+    out["wall_s"] = wall_s;
+    std::printf("%s\n", out.dump().c_str());
+    return 0;
+  }
+  std::printf("tachy-lab support-mcs: %zu test(s) per cell (shard %zu/%zu), seed %llu, %.1f s wall on %zu thread(s)\n",
+              opt.tests, shard_i, shard_n, static_cast<unsigned long long>(opt.seed), wall_s, workers);
+  std::printf("%-7s %-7s %-14s | %10s %10s %10s %6s | %10s %10s | %10s %10s %10s %6s | %10s %10s\n", "angle",
+              "surface", "method", "support[m]", "d[m] n1", "s(d) n1", "cov", "thesis d", "thesis s", "support[m]",
+              "d[m] n2", "s(d) n2", "cov", "thesis d", "thesis s");
+  for (std::size_t a = 0; a < kAngles.size(); ++a)
+    for (std::size_t s = 0; s < kSurfaces.size(); ++s)
+      for (std::size_t m = 0; m < methods.size(); ++m) {
+        const auto& c1 = cells[index[{a, s, 0, m}]];
+        const auto& c2 = cells[index[{a, s, 1, m}]];
+        const bool plain = m < 5;
+        const auto th = plain ? kThesis[a][s][m] : ThesisCell{NAN, NAN, NAN, NAN};
+        std::printf("%-7s %-7s %-14s | %10.3e %10.3e %10.3e %6.2f | %10.3e %10.3e | %10.3e %10.3e %10.3e %6.2f | %10.3e %10.3e\n",
+                    kAngles[a].label, kSurfaceLabels[s], std::string(core::to_string(methods[m])).c_str(), c1.support,
+                    c1.mean, c1.sigma, c1.coverage, th.d_n1, th.s_n1, c2.support, c2.mean, c2.sigma, c2.coverage,
+                    th.d_n2, th.s_n2);
+      }
+  return 0;
+}
+
+const LabCommandRegistration kRegistration{LabCommand{
+    "support-mcs",
+    "thesis 5.2.1 / Table 5.4: corner methods on planar, uneven and fillet targets, Monte Carlo",
+    [](CLI::App& sub) -> LabRun {
+      auto opt = std::make_shared<Options>();
+      sub.add_option("--tests", opt->tests, "tests per cell (Table 5.3: 100)")->check(CLI::Range(std::size_t{1}, kMaxTests));
+      sub.add_option("--seed", opt->seed, "seed of every random draw");
+      sub.add_flag("--json", opt->json, "print one JSON object instead of the table");
+      sub.add_option("--plot", opt->plot_file, "write a box plot like fig. 5.10 (SVG)");
+      sub.add_option("--shard", opt->shard, "run the deterministic slice i of n (e.g. 3/8); combine with merge");
+      sub.add_option("--threads", opt->threads, "worker threads, each with its own simulator")
+          ->check(CLI::Range(1, 64));
+      return [opt] { return run(*opt); };
+    }}};
+
+}  // namespace
+}  // namespace tachy::lab

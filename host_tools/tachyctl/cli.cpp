@@ -1,0 +1,441 @@
+// SPDX-License-Identifier: Apache-2.0
+// tachyctl's commands. One connection per invocation; commands that move,
+// measure, switch the laser, scan or cancel take control first.
+//
+// Exit codes: 0 success, 1 the daemon answered with a JSON-RPC error (message
+// on stderr), 2 usage or connection errors. With --json, stdout holds exactly
+// the JSON-RPC result (one per line; a paged journal export prints one result
+// per page).
+#include "tachyctl/cli.hpp"
+
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+#include <fmt/ostream.h>
+
+#include <charconv>
+#include <fstream>
+#include <map>
+#include <ostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "output.hpp"
+#include "tachy/protocol_client/client.hpp"
+
+namespace tachyctl {
+namespace {
+
+using namespace std::chrono_literals;
+using nlohmann::json;
+using tachy::protocol_client::CallError;
+using tachy::protocol_client::Client;
+using tachy::protocol_client::TransportError;
+
+struct Global {
+  std::ostream* out = nullptr;  ///< results
+  std::ostream* err = nullptr;  ///< the progress bar
+  bool progress_bar = false;
+  std::string connect = "127.0.0.1:7870";
+  std::string token_file;
+  bool json_output = false;
+  AngleUnit unit = AngleUnit::deg;
+  double timeout_s = 120.0;
+};
+
+/// A failure that ends the program with an exit code and a message.
+struct Exit {
+  int code;
+  std::string message;
+};
+
+class Session {
+ public:
+  explicit Session(const Global& global) : global_(global) {
+    const auto colon = global.connect.rfind(':');
+    unsigned port = 0;
+    if (colon == std::string::npos ||
+        std::from_chars(global.connect.data() + colon + 1, global.connect.data() + global.connect.size(), port).ec !=
+            std::errc{} ||
+        port == 0 || port > 65535) {
+      throw Exit{kExitUsage, "--connect: expected HOST:PORT, got '" + global.connect + "'"};
+    }
+    std::string host = global.connect.substr(0, colon);
+    if (host.size() > 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
+    auto client = Client::connect(host, static_cast<std::uint16_t>(port), 5s);
+    if (auto* error = std::get_if<TransportError>(&client)) throw Exit{kExitUsage, error->message};
+    client_ = std::move(std::get<std::unique_ptr<Client>>(client));
+    if (!global.token_file.empty()) {
+      std::ifstream in(global.token_file);
+      std::string token;
+      if (!in || !std::getline(in, token)) throw Exit{kExitUsage, "cannot read the token file " + global.token_file};
+      // Trailing blanks and a CR are not part of the token (the daemon strips them too).
+      while (!token.empty() && (token.back() == '\r' || token.back() == ' ' || token.back() == '\t')) token.pop_back();
+      call("system.auth", {{"token", token}});
+    }
+  }
+
+  json call(const std::string& method, const json& params = json::object()) {
+    const auto timeout = std::chrono::duration_cast<Client::Duration>(std::chrono::duration<double>(global_.timeout_s));
+    auto result = client_->call(method, params, timeout);
+    if (auto* error = std::get_if<CallError>(&result)) {
+      std::string text = fmt::format("{}: {}", method, error->message);
+      if (!error->stable_code().empty()) text += fmt::format(" [{}]", error->stable_code());
+      throw Exit{kExitRpcError, text};
+    }
+    if (auto* error = std::get_if<TransportError>(&result)) throw Exit{kExitUsage, method + ": " + error->message};
+    return std::get<json>(std::move(result));
+  }
+
+  void take_control() { call("control.acquire"); }
+  Client& client() { return *client_; }
+
+ private:
+  const Global& global_;
+  std::unique_ptr<Client> client_;
+};
+
+/// --json: exactly the result, one line; else people's text made by `human`.
+template <typename Human>
+void print_as(const Global& g, const json& result, Human human) {
+  if (g.json_output) {
+    fmt::print(*g.out, "{}\n", result.dump());
+  } else {
+    human(result);
+  }
+}
+
+void print_result(const Global& g, const json& result) {
+  print_as(g, result, [&g](const json& r) { print_object(*g.out, r); });
+}
+
+/// Waits for a job to end, drawing a progress bar on a terminal's stderr.
+json wait_for_job(Session& session, const Global& g, std::uint64_t job_id) {
+  const bool bar = g.progress_bar;
+  while (true) {
+    auto event = session.client().next_event(1s);
+    json status;
+    if (event && (*event)["method"] == "event.progress" && (*event)["params"]["job_id"] == job_id) {
+      status = (*event)["params"];
+    } else if (!event) {
+      status = session.call("job.status", {{"job_id", job_id}});  // a lost event must not hang us
+    } else {
+      continue;
+    }
+    const auto state = status.value("state", std::string{});
+    if (bar) {
+      const auto step = status.value("step", 0ULL);
+      const auto total = std::max<std::uint64_t>(1, status.value("total", 1ULL));
+      const int width = 30;
+      const int filled = static_cast<int>(width * step / total);
+      fmt::print(*g.err, "\r[{}{}] {}/{}  instrument time {:.1f} s  eta {:.0f} s ", std::string(filled, '#'),
+                 std::string(width - filled, ' '), step, total, status.value("instrument_time_s", 0.0),
+                 status.value("eta_s", 0.0));
+    }
+    if (state != "queued" && state != "running") {
+      if (bar) fmt::print(*g.err, "\n");
+      break;
+    }
+  }
+  return session.call("job.result", {{"job_id", job_id}});
+}
+
+int run_job(Session& session, const Global& g, const std::string& method, const json& params, bool wait) {
+  session.take_control();
+  if (wait) session.call("events.subscribe", {{"topics", {"progress"}}});
+  const json started = session.call(method, params);
+  const auto job_id = started["job_id"].get<std::uint64_t>();
+  if (!wait) {
+    print_result(g, started);
+    return kExitOk;
+  }
+  const json result = wait_for_job(session, g, job_id);
+  print_as(g, result, [&](const json& r) {
+    const json points = r.value("points", json::array());
+    print_points(*g.out, points, g.unit);
+    fmt::print(*g.out, "job {} {}: {} points, instrument time {:.1f} s\n", job_id, r.value("state", std::string{}),
+               points.size(), r.value("instrument_time_s", 0.0));
+  });
+  return result.value("state", std::string{}) == "done" ? kExitOk : kExitRpcError;
+}
+
+std::vector<json> read_targets(const std::string& source, AngleUnit unit) {
+  std::string text = source;
+  if (!source.empty() && source.front() != '[') {
+    std::ifstream in(source);
+    if (!in) throw Exit{kExitUsage, "--targets: not a JSON array and not a readable file: " + source};
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const json parsed = json::parse(text, nullptr, false);
+  if (!parsed.is_array()) throw Exit{kExitUsage, "--targets: expected a JSON array of [hz, v] or {\"hz\",\"v\"}"};
+  std::vector<json> targets;
+  for (const auto& t : parsed) {
+    double hz = 0.0;
+    double v = 0.0;
+    if (t.is_array() && t.size() == 2 && t[0].is_number() && t[1].is_number()) {
+      hz = t[0].get<double>();
+      v = t[1].get<double>();
+    } else if (t.is_object() && t.contains("hz") && t.contains("v") && t["hz"].is_number() && t["v"].is_number()) {
+      hz = t["hz"].get<double>();
+      v = t["v"].get<double>();
+    } else {
+      throw Exit{kExitUsage, "--targets: every target must be [hz, v] or {\"hz\": …, \"v\": …}"};
+    }
+    targets.push_back({{"hz", from_unit(hz, unit)}, {"v", from_unit(v, unit)}});
+  }
+  return targets;
+}
+
+/// journal export: pages through journal.export (PROTOCOL.md §4.6) and
+/// prints one CSV document (the header once) or one JSON array; with --json,
+/// each page's result on its own line.
+void export_journal(Session& session, const Global& g, const std::string& format, std::uint64_t from_id) {
+  bool first_page = true;
+  std::string json_items;
+  std::optional<std::uint64_t> next = from_id;
+  while (next) {
+    const json page = session.call("journal.export", {{"format", format}, {"from_id", *next}});
+    next.reset();
+    if (page.contains("next_from_id") && page["next_from_id"].is_number_unsigned()) {
+      next = page["next_from_id"].get<std::uint64_t>();
+    }
+    if (g.json_output) {
+      fmt::print(*g.out, "{}\n", page.dump());
+      continue;
+    }
+    std::string data = page.value("data", std::string{});
+    if (format == "csv") {
+      // Every page is a complete CSV document; keep the first header only.
+      if (!first_page) {
+        const auto header_end = data.find("\r\n");
+        data.erase(0, header_end == std::string::npos ? data.size() : header_end + 2);
+      }
+      fmt::print(*g.out, "{}", data);
+    } else if (data.size() >= 2) {
+      // Every page is a JSON array; splice their elements into one array.
+      const std::string items = data.substr(1, data.size() - 2);
+      if (!items.empty()) json_items += (json_items.empty() ? "" : ",") + items;
+    }
+    first_page = false;
+  }
+  if (!g.json_output && format == "json") fmt::print(*g.out, "[{}]\n", json_items);
+}
+
+int run_command(const std::vector<std::string>& args, Global& g, std::ostream& out, std::ostream& err) {
+  CLI::App cli{
+      "tachyctl — drive a tachy controller (tachyd) from a terminal.\n"
+      "Speaks tachyd's JSON-RPC 2.0 protocol (PROTOCOL.md). Angles are shown and entered in\n"
+      "--unit (degrees by default; radians on the wire). With --json, prints exactly the\n"
+      "JSON-RPC result. Exit codes: 0 ok, 1 the daemon answered an error, 2 usage/connection.",
+      "tachyctl"};
+  cli.add_option("--connect", g.connect, "daemon address HOST:PORT")->capture_default_str();
+  cli.add_option("--token-file", g.token_file, "file holding the daemon's token (for non-loopback daemons)");
+  cli.add_flag("--json", g.json_output, "print the raw JSON result");
+  const std::map<std::string, AngleUnit> units{{"deg", AngleUnit::deg}, {"gon", AngleUnit::gon}, {"rad", AngleUnit::rad}};
+  cli.add_option("--unit", g.unit, "angle unit: deg, gon or rad")
+      ->transform(CLI::CheckedTransformer(units, CLI::ignore_case))
+      ->default_str("deg");
+  cli.add_option("--timeout", g.timeout_s, "seconds to wait for an answer")
+      ->check(CLI::Range(0.001, 86400.0))
+      ->capture_default_str();
+  cli.require_subcommand(1);
+
+  auto* ping = cli.add_subcommand("ping", "check that the daemon answers");
+  auto* info = cli.add_subcommand("info", "instrument model, serial, firmware, capabilities");
+  auto* status = cli.add_subcommand("status", "controller state, running job, control, clients");
+  auto* angles = cli.add_subcommand("angles", "current Hz and V");
+  auto* move = cli.add_subcommand("move", "turn to HZ V (in --unit)");
+  double move_hz = 0.0;
+  double move_v = 0.0;
+  move->add_option("hz", move_hz, "horizontal angle")->required();
+  move->add_option("v", move_v, "zenith angle (face I: 0 up … half a turn down)")->required();
+  auto* measure = cli.add_subcommand("measure", "one EDM shot along the line of sight");
+  std::string mode = "standard";
+  measure->add_option("--mode", mode, "standard, fast, tracking or average")
+      ->check(CLI::IsMember({"standard", "fast", "tracking", "average"}))
+      ->capture_default_str();
+  auto* laser = cli.add_subcommand("laser", "switch the laser pointer on|off");
+  std::string laser_state;
+  laser->add_option("state", laser_state, "on or off")->required()->check(CLI::IsMember({"on", "off"}));
+  auto* stop = cli.add_subcommand("stop", "stop whatever runs and halt the motors");
+  auto* watch = cli.add_subcommand("watch", "print events as they arrive (Ctrl-C ends)");
+  std::vector<std::string> topics{"state", "progress", "measurements"};
+  std::size_t watch_count = 0;
+  double watch_rate = 10.0;
+  watch->add_option("topics", topics, "angles, measurements, progress, state");
+  watch->add_option("--count", watch_count, "stop after N events (0 = never)");
+  watch->add_option("--rate", watch_rate, "angles events per second")->capture_default_str();
+
+  auto* scan = cli.add_subcommand("scan", "scan jobs");
+  scan->require_subcommand(1);
+  bool no_wait = false;
+  scan->add_flag("--no-wait", no_wait, "print the job id instead of waiting for the result");
+  auto* circle = scan->add_subcommand("circle", "circular corner scan around the current pointing (eqn. 6.2)");
+  double radius = 0.0;
+  std::size_t points = 40;
+  std::optional<double> center_hz;
+  std::optional<double> center_v;
+  circle->add_option("--radius", radius, "radius of the circle (in --unit)")->required();
+  circle->add_option("--points", points, "number of points")->capture_default_str();
+  circle->add_option("--center-hz", center_hz, "centre Hz (default: current pointing)");
+  circle->add_option("--center-v", center_v, "centre V (default: current pointing)");
+  auto* scan_points = scan->add_subcommand("points", "measure a list of directions");
+  std::string targets_source;
+  bool tsp = false;
+  scan_points->add_option("--targets", targets_source, "JSON array of [hz, v] (in --unit), or a file holding one")
+      ->required();
+  scan_points->add_flag("--tsp", tsp, "order by slew time (TSP) instead of the given order");
+  auto* grid = scan->add_subcommand("grid", "surface scan of a Hz × V window");
+  double hz_min = 0, hz_max = 0, v_min = 0, v_max = 0, step = 0;
+  grid->add_option("--hz-min", hz_min)->required();
+  grid->add_option("--hz-max", hz_max)->required();
+  grid->add_option("--v-min", v_min)->required();
+  grid->add_option("--v-max", v_max)->required();
+  grid->add_option("--step", step, "angular step (in --unit)")->required();
+
+  auto* job = cli.add_subcommand("job", "job status, list, cancel, result");
+  job->require_subcommand(1);
+  std::uint64_t job_id = 0;
+  auto* job_status = job->add_subcommand("status", "state of a job");
+  job_status->add_option("job_id", job_id)->required();
+  auto* job_list = job->add_subcommand("list", "every known job");
+  auto* job_cancel = job->add_subcommand("cancel", "cancel a job");
+  job_cancel->add_option("job_id", job_id)->required();
+  auto* job_result = job->add_subcommand("result", "result of a job");
+  job_result->add_option("job_id", job_id)->required();
+
+  auto* journal = cli.add_subcommand("journal", "the measurement journal");
+  journal->require_subcommand(1);
+  auto* journal_list = journal->add_subcommand("list", "journalled measurements (one page)");
+  std::uint64_t list_offset = 0;
+  std::uint64_t list_limit = 1000;
+  journal_list->add_option("--offset", list_offset, "index of the first record (0 = oldest)")->capture_default_str();
+  journal_list->add_option("--limit", list_limit, "records to list, 1…1000")
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1000}))
+      ->capture_default_str();
+  auto* journal_export = journal->add_subcommand("export", "the journal as CSV or JSON on stdout (all pages)");
+  std::string format = "csv";
+  std::uint64_t from_id = 1;
+  journal_export->add_option("--format", format, "csv or json")->check(CLI::IsMember({"csv", "json"}))->capture_default_str();
+  journal_export->add_option("--from-id", from_id, "first record id to export")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+
+  auto* call = cli.add_subcommand("call", "call any METHOD with PARAMS (a JSON object)");
+  std::string method;
+  std::string params_text = "{}";
+  call->add_option("method", method)->required();
+  call->add_option("params", params_text, "JSON object of named params");
+
+  try {
+    // CLI11 wants argv; args excludes the program name.
+    std::vector<const char*> argv{"tachyctl"};
+    for (const auto& arg : args) argv.push_back(arg.c_str());
+    cli.parse(static_cast<int>(argv.size()), argv.data());
+  } catch (const CLI::ParseError& e) {
+    return cli.exit(e, out, err) == 0 ? kExitOk : kExitUsage;
+  }
+
+  Session session(g);
+  const auto u = [&](double value) { return from_unit(value, g.unit); };
+  const auto reading = [&g](const json& r) { print_reading(*g.out, r, g.unit); };
+  if (*ping) {
+    print_result(g, session.call("system.ping"));
+  } else if (*info) {
+    print_result(g, session.call("instrument.info"));
+  } else if (*status) {
+    print_result(g, session.call("system.status"));
+  } else if (*angles) {
+    print_as(g, session.call("instrument.angles"), reading);
+  } else if (*move) {
+    session.take_control();
+    print_as(g, session.call("instrument.move", {{"hz", u(move_hz)}, {"v", u(move_v)}}), reading);
+  } else if (*measure) {
+    session.take_control();
+    print_as(g, session.call("instrument.measure", {{"mode", mode}}), reading);
+  } else if (*laser) {
+    session.take_control();
+    print_result(g, session.call("instrument.laser", {{"on", laser_state == "on"}}));
+  } else if (*stop) {
+    print_result(g, session.call("instrument.stop"));
+  } else if (*watch) {
+    session.call("events.subscribe", {{"topics", topics}, {"rate_hz", watch_rate}});
+    for (std::size_t n = 0; watch_count == 0 || n < watch_count;) {
+      auto event = session.client().next_event(1s);
+      if (!event) {
+        if (!session.client().connected()) throw Exit{kExitUsage, "the daemon closed the connection"};
+        continue;
+      }
+      ++n;
+      if (g.json_output) {
+        fmt::print(out, "{}\n", event->dump());
+      } else {
+        fmt::print(out, "{} {}\n", event->value("method", std::string{}), event->value("params", json{}).dump());
+      }
+      out.flush();
+    }
+  } else if (*circle) {
+    json params = {{"radius_rad", u(radius)}, {"points", points}};
+    if (center_hz) params["center_hz"] = u(*center_hz);
+    if (center_v) params["center_v"] = u(*center_v);
+    return run_job(session, g, "scan.circle", params, !no_wait);
+  } else if (*scan_points) {
+    const json params = {{"targets", read_targets(targets_source, g.unit)}, {"order", tsp ? "tsp" : "given"}};
+    return run_job(session, g, "scan.points", params, !no_wait);
+  } else if (*grid) {
+    const json params = {{"hz_min", u(hz_min)}, {"hz_max", u(hz_max)}, {"v_min", u(v_min)},
+                         {"v_max", u(v_max)},   {"step_rad", u(step)}};
+    return run_job(session, g, "scan.grid", params, !no_wait);
+  } else if (*job_status) {
+    print_result(g, session.call("job.status", {{"job_id", job_id}}));
+  } else if (*job_list) {
+    print_as(g, session.call("job.list"), [&g](const json& r) {
+      for (const auto& j : r.value("jobs", json::array())) {
+        fmt::print(*g.out, "job {} {} {}: {}/{}\n", j.value("job_id", 0ULL), j.value("kind", std::string{}),
+                   j.value("state", std::string{}), j.value("step", 0ULL), j.value("total", 0ULL));
+      }
+    });
+  } else if (*job_cancel) {
+    session.take_control();
+    print_result(g, session.call("job.cancel", {{"job_id", job_id}}));
+  } else if (*job_result) {
+    print_as(g, session.call("job.result", {{"job_id", job_id}}), [&g](const json& r) {
+      if (r.contains("points")) {
+        print_points(*g.out, r["points"], g.unit);
+      } else {
+        print_object(*g.out, r);
+      }
+    });
+  } else if (*journal_list) {
+    print_result(g, session.call("journal.list", {{"offset", list_offset}, {"limit", list_limit}}));
+  } else if (*journal_export) {
+    export_journal(session, g, format, from_id);
+  } else if (*call) {
+    const json params = json::parse(params_text, nullptr, false);
+    if (params.is_discarded() || !params.is_object()) throw Exit{kExitUsage, "params: expected a JSON object"};
+    const json r = session.call(method, params);
+    fmt::print(out, "{}\n", g.json_output ? r.dump() : r.dump(2));
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err, bool progress_bar) {
+  Global g;
+  g.out = &out;
+  g.err = &err;
+  g.progress_bar = progress_bar;
+  try {
+    return run_command(args, g, out, err);
+  } catch (const Exit& exit) {
+    fmt::print(err, "tachyctl: {}\n", exit.message);
+    return exit.code;
+  } catch (const std::exception& error) {
+    // A reply of an unexpected shape (json type errors) must not abort.
+    fmt::print(err, "tachyctl: unexpected reply: {}\n", error.what());
+    return kExitRpcError;
+  }
+}
+
+}  // namespace tachyctl

@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: Apache-2.0
+// The simulated instrument's "own API" point transfer functions of thesis
+// Table 3.2 — IP_DIST (eqn. 3.5) and IP_IMG (eqn. 3.6) — which the model
+// extraction of sec. 3.1.2 samples. A real instrument's firmware answers
+// these with its own calibrated model; the simulator answers them with the
+// profile's kinematics (spherical or a DH chain such as exemplary-dh) at the
+// true axis position, i.e. where the beam and the camera really point.
+//
+// hal::Instrument has no such call (no instrument protocol tachy speaks
+// offers one for pixels), so this is a pure function beside SimInstrument:
+// the calibrate.dh job evaluates it at SimInstrument::true_pointing() after
+// each move, and tachy-lab in its synchronous loop. Pure: no clock, no noise
+// (the noise is in where the servo stopped and what the encoders read).
+#pragma once
+
+#include <Eigen/Core>
+
+#include "tachy/geometry/camera_model.hpp"
+#include "tachy/geometry/dh_chain.hpp"
+#include "tachy/sim/instrument_profile.hpp"
+
+namespace tachy::sim {
+
+class InstrumentApi {
+ public:
+  /// Throws std::invalid_argument when the profile's camera is disabled
+  /// (IP_IMG then does not exist) or its intrinsics are invalid.
+  explicit InstrumentApi(const InstrumentProfile& profile);
+
+  /// IP_DIST,B: the base-frame point at EDM distance d along the beam.
+  Eigen::Vector3d ip_dist(const geometry::JointAngles& q_true, double distance_m) const;
+  /// IP_IMG,B: the base-frame point at ray length μ on a pixel's view ray.
+  Eigen::Vector3d ip_img(const geometry::JointAngles& q_true, const Eigen::Vector2d& pixel_px,
+                         double ray_length_m) const;
+
+  const geometry::DhModel& model() const { return model_; }
+  const geometry::CameraModel& camera() const { return camera_; }
+
+ private:
+  geometry::DhModel model_;
+  geometry::CameraModel camera_;
+};
+
+/// The camera of a profile as a geometry::CameraModel (throws
+/// std::invalid_argument for invalid intrinsics).
+geometry::CameraModel camera_model(const CameraSpec& camera);
+
+}  // namespace tachy::sim

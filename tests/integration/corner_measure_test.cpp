@@ -1,0 +1,149 @@
+// SPDX-License-Identifier: Apache-2.0
+// corner.measure end to end on the `lab` scene: the board's top right corner
+// (thesis fig. 5.12 b) with every method, by direction and by pixel, against
+// the simulator's ground truth.
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "daemon_fixture.hpp"
+#include "tachy/geometry/camera_model.hpp"
+#include "tachy/geometry/spherical.hpp"
+#include "tachy/sim/instrument_profile.hpp"
+#include "tachy/sim/scene.hpp"
+
+using namespace tachy;
+using namespace std::chrono_literals;
+using testing::DaemonFixture;
+using testing::error_code_of;
+using testing::expect_ok;
+
+namespace {
+
+nlohmann::json wait_for_end(protocol_client::Client& client, std::uint64_t job_id) {
+  for (int i = 0; i < 4000; ++i) {
+    const auto status = expect_ok(client.call("job.status", {{"job_id", job_id}}));
+    const auto state = status["state"].get<std::string>();
+    if (state != "queued" && state != "running") return status;
+    std::this_thread::sleep_for(5ms);
+  }
+  FAIL("job did not end");
+  return {};
+}
+
+/// The named corner of sim.truth in the instrument frame.
+Eigen::Vector3d truth_in_instrument(protocol_client::Client& client, const std::string& name) {
+  const auto truth = expect_ok(client.call("sim.truth"));
+  const auto& s = truth["station"];
+  sim::StationPose station;
+  station.position_world = {s["position"]["x"].get<double>(), s["position"]["y"].get<double>(),
+                            s["position"]["z"].get<double>()};
+  station.heading_rad = s["heading_rad"].get<double>();
+  station.tilt_x_rad = s.value("tilt_x_rad", 0.0);
+  station.tilt_y_rad = s.value("tilt_y_rad", 0.0);
+  for (const auto& c : truth["corners"]) {
+    if (c["name"] == name) {
+      const Eigen::Vector3d p_world(c["point"]["x"].get<double>(), c["point"]["y"].get<double>(),
+                                    c["point"]["z"].get<double>());
+      return sim::world_from_instrument(station).inverse() * p_world;
+    }
+  }
+  FAIL("no corner " << name);
+  return {};
+}
+
+nlohmann::json measure(protocol_client::Client& client, const nlohmann::json& params) {
+  const auto started = expect_ok(client.call("corner.measure", params));
+  const auto job_id = started["job_id"].get<std::uint64_t>();
+  const auto end = wait_for_end(client, job_id);
+  const auto result = expect_ok(client.call("job.result", {{"job_id", job_id}}));
+  if (end["state"] != "done") FAIL_CHECK("job ended " << end.dump() << " result " << result.dump());
+  return result;
+}
+
+Eigen::Vector3d point_of(const nlohmann::json& r) {
+  return {r["point"]["x"].get<double>(), r["point"]["y"].get<double>(), r["point"]["z"].get<double>()};
+}
+
+}  // namespace
+
+TEST_CASE("corner.measure finds the lab board corner with every method by direction") {
+  DaemonFixture daemon;
+  auto client = daemon.connect();
+  expect_ok(client->call("control.acquire"));
+  const Eigen::Vector3d truth = truth_in_instrument(*client, "board_top_right");
+  const auto polar = geometry::polar_from_xyz(truth);
+  for (const std::string method :
+       {"direct", "nearby", "support_point", "support_line", "support_plane", "robust_line", "robust_plane"}) {
+    CAPTURE(method);
+    const auto r = measure(*client, {{"method", method},
+                                     {"target", {{"hz", polar.hz_rad}, {"v", polar.v_rad}}},
+                                     {"face", "lower_left"},
+                                     {"roi_radius_m", 0.2}});
+    REQUIRE(r.contains("point"));
+    CHECK(r["method"] == method);
+    const double error = (point_of(r) - truth).norm();
+    const double sigma = r["sigma_m"].get<double>();
+    CHECK(sigma > 0.0);
+    CHECK(r["covariance"].size() == 3);
+    CHECK(r["measurements"].size() >= 1);
+    MESSAGE(method << ": error " << error * 1e3 << " mm, sigma " << sigma * 1e3 << " mm");
+    if (method == "direct") {
+      // The beam at the very corner is split between the board and the wall
+      // behind it (thesis fig. 5.1): the mixed distance lies between them.
+      CHECK(r["measurements"][0]["measurement"]["d"].get<double>() > polar.distance_m - 0.01);
+    } else if (method == "nearby") {
+      CHECK(error < 10e-3);
+    } else {
+      CHECK(error < 6e-3);
+    }
+  }
+}
+
+TEST_CASE("corner.measure takes the target as a pixel of a captured image") {
+  DaemonFixture daemon;
+  auto client = daemon.connect();
+  expect_ok(client->call("control.acquire"));
+  const Eigen::Vector3d truth = truth_in_instrument(*client, "board_top_right");
+  const auto polar = geometry::polar_from_xyz(truth);
+  // Point a little off the corner, then find its pixel with the camera model
+  // the daemon uses (spherical kinematics of the ms60-like profile).
+  const core::Direction aim{polar.hz_rad - 0.002, polar.v_rad + 0.001};
+  const auto profile = sim::builtin_profile("ms60-like");
+  const auto& k = profile.camera.intrinsics;
+  const geometry::CameraModel camera({k.fx_px, k.fy_px, k.cx_px, k.cy_px, k.width_px, k.height_px});
+  const auto T_base_cam = geometry::tool_pose(profile.kinematics.model(), geometry::Tool::kCamera,
+                                              geometry::JointAngles{aim.hz_rad, aim.v_rad});
+  for (const std::string method : {"support_point", "support_plane", "robust_line", "robust_plane"}) {
+    CAPTURE(method);
+    // The servo stops within arc seconds of the aim; the pixel is computed
+    // for the aim, so the target carries that pointing error (≈ 0.05 mm here).
+    const auto pixel = geometry::pixel_from_angles(camera, T_base_cam, polar.hz_rad, polar.v_rad);
+    REQUIRE(pixel.has_value());
+    const auto r = measure(*client, {{"method", method},
+                                     {"target", {{"pixel", {pixel->x(), pixel->y()}}, {"hz", aim.hz_rad}, {"v", aim.v_rad}}},
+                                     {"face", "lower_left"},
+                                     {"roi_radius_m", 0.2}});
+    REQUIRE(r.contains("point"));
+    CHECK(r["target"]["pixel"].size() == 2);
+    const double error = (point_of(r) - truth).norm();
+    MESSAGE(method << " by pixel: error " << error * 1e3 << " mm, sigma " << r["sigma_m"].get<double>() * 1e3 << " mm");
+    CHECK(error < 6e-3);
+  }
+}
+
+TEST_CASE("corner.measure rejects bad params before starting a job") {
+  DaemonFixture daemon;
+  auto client = daemon.connect();
+  expect_ok(client->call("control.acquire"));
+  CHECK(error_code_of(client->call("corner.measure", {{"method", "guess"}, {"target", {{"hz", 0.0}, {"v", 1.5}}}})) ==
+        "invalid_params");
+  // Automatic support needs the face.
+  CHECK(error_code_of(client->call("corner.measure",
+                                   {{"method", "support_plane"}, {"target", {{"hz", 0.0}, {"v", 1.5}}}})) ==
+        "invalid_params");
+  CHECK(error_code_of(client->call("corner.measure", {{"method", "nearby"},
+                                                      {"target", {{"hz", 0.0}, {"v", 1.5}}},
+                                                      {"face", "lower_left"},
+                                                      {"robust", true}})) == "invalid_params");
+}

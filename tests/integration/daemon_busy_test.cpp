@@ -1,0 +1,80 @@
+// SPDX-License-Identifier: Apache-2.0
+// Commands that meet the instrument briefly occupied by the daemon itself
+// wait for it instead of answering busy: an angles-stream reading, or a stop
+// still under way (PROTOCOL.md §2.4, §5.4). Paced virtual time (time scale 1),
+// so that readings and moves take real time and the races really happen.
+//
+// These two cases pin down the controller fix the lead lands in
+// controller.cpp (Controller::settle); they fail on a controller that still
+// answers busy in those windows.
+#include <doctest/doctest.h>
+
+#include <map>
+#include <string>
+
+#include "daemon_fixture.hpp"
+
+using namespace tachy;
+using namespace std::chrono_literals;
+using testing::DaemonFixture;
+using testing::error_code_of;
+using testing::expect_ok;
+
+namespace {
+
+app::DaemonOptions paced() {
+  app::DaemonOptions options;
+  options.time_scale = 1.0;
+  return options;
+}
+
+}  // namespace
+
+TEST_CASE("a controller command that arrives while the angles stream is reading runs instead of answering busy") {
+  DaemonFixture daemon(paced());
+  auto watcher = daemon.connect();
+  auto actor = daemon.connect();
+  // At 50 Hz with 50 ms per reading the instrument is almost always reading.
+  expect_ok(watcher->call("events.subscribe", {{"topics", {"angles"}}, {"rate_hz", 50}}));
+  REQUIRE(watcher->next_event(5s).has_value());
+  expect_ok(actor->call("control.acquire"));
+  int busy = 0;
+  for (int i = 0; i < 8; ++i) {
+    const auto reading = actor->call("instrument.angles");
+    if (error_code_of(reading) == "busy") ++busy;
+    const auto laser = actor->call("instrument.laser", {{"on", i % 2 == 0}});
+    if (error_code_of(laser) == "busy") ++busy;
+  }
+  const auto shot = actor->call("instrument.measure", {{"mode", "fast"}});
+  if (error_code_of(shot) == "busy") ++busy;
+  CHECK(busy == 0);
+}
+
+TEST_CASE("a request queued behind instrument.stop runs after the stop instead of answering busy") {
+  DaemonFixture daemon(paced());
+  auto client = daemon.connect();
+  auto observer = daemon.connect();
+  expect_ok(client->call("control.acquire"));
+  // A long move, and a reading queued behind it on the same connection.
+  REQUIRE_FALSE(client->send_line(R"({"jsonrpc":"2.0","id":2,"method":"instrument.move","params":{"hz":3.0,"v":1.2}})"));
+  REQUIRE_FALSE(client->send_line(R"({"jsonrpc":"2.0","id":3,"method":"instrument.angles"})"));
+  std::string state;
+  for (int i = 0; i < 500 && state != "moving"; ++i) {
+    state = expect_ok(observer->call("system.status"))["state"].get<std::string>();
+    if (state != "moving") std::this_thread::sleep_for(5ms);
+  }
+  REQUIRE(state == "moving");
+  REQUIRE_FALSE(client->send_line(R"({"jsonrpc":"2.0","id":4,"method":"instrument.stop"})"));
+  std::map<int, nlohmann::json> replies;
+  while (replies.size() < 3) {
+    const auto line = client->read_line(10s);
+    REQUIRE(std::holds_alternative<std::string>(line));
+    const auto reply = nlohmann::json::parse(std::get<std::string>(line));
+    if (reply.contains("id")) replies[reply["id"].get<int>()] = reply;
+  }
+  CHECK(replies[2]["error"]["data"]["code"] == "cancelled");
+  CHECK(replies[4]["result"]["state"] == "idle");
+  CAPTURE(replies[3].dump());
+  CHECK(replies[3].contains("result"));
+  CHECK(replies[3]["result"].contains("hz"));
+}

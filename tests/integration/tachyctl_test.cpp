@@ -1,0 +1,229 @@
+// SPDX-License-Identifier: Apache-2.0
+// tachyctl's commands, run in-process (tachyctl::run) against an in-process
+// daemon: exit codes 0/1/2, --json printing exactly the result, --unit.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "daemon_fixture.hpp"
+#include "tachyctl/cli.hpp"
+
+using namespace tachy;
+using namespace std::chrono_literals;
+using testing::DaemonFixture;
+using testing::expect_ok;
+
+namespace {
+
+struct Run {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+Run tachyctl_run(const DaemonFixture& daemon, std::vector<std::string> args) {
+  args.insert(args.begin(), {"--connect", "127.0.0.1:" + std::to_string(daemon.port())});
+  std::ostringstream out;
+  std::ostringstream err;
+  Run r;
+  r.code = tachyctl::run(args, out, err, false);
+  r.out = out.str();
+  r.err = err.str();
+  return r;
+}
+
+nlohmann::json json_of(const Run& r) {
+  // --json: exactly one JSON text and a newline.
+  REQUIRE(!r.out.empty());
+  CHECK(r.out.back() == '\n');
+  CHECK(std::count(r.out.begin(), r.out.end(), '\n') == 1);
+  return nlohmann::json::parse(r.out);
+}
+
+constexpr double kPi = 3.141592653589793;
+
+/// The number after "hz: " in people's output.
+double shown_hz(const Run& r) {
+  const auto at = r.out.find("hz: ");
+  REQUIRE(at != std::string::npos);
+  return std::stod(r.out.substr(at + 4));
+}
+
+}  // namespace
+
+TEST_CASE("tachyctl ping info status with and without json") {
+  DaemonFixture daemon;
+  const auto ping = tachyctl_run(daemon, {"ping"});
+  CHECK(ping.code == 0);
+  CHECK(ping.out == "pong: true\n");
+  CHECK(ping.err.empty());
+  const auto json_ping = tachyctl_run(daemon, {"--json", "ping"});
+  CHECK(json_ping.code == 0);
+  CHECK(json_ping.out == "{\"pong\":true}\n");
+  const auto info = tachyctl_run(daemon, {"--json", "info"});
+  CHECK(info.code == 0);
+  CHECK(json_of(info)["simulated"] == true);
+  const auto status = tachyctl_run(daemon, {"status"});
+  CHECK(status.code == 0);
+  CHECK(status.out.find("state: idle") != std::string::npos);
+}
+
+TEST_CASE("tachyctl move angles and measure in deg gon and rad") {
+  DaemonFixture daemon;
+  // 100 gon, 90 gon = π/2, 0.45 π on the wire.
+  const auto moved = tachyctl_run(daemon, {"--unit", "gon", "--json", "move", "100", "90"});
+  REQUIRE(moved.code == 0);
+  const auto reached = json_of(moved);
+  CHECK(reached["hz"].get<double>() == doctest::Approx(kPi / 2).epsilon(1e-4));
+  CHECK(reached["v"].get<double>() == doctest::Approx(0.45 * kPi).epsilon(1e-4));
+  const auto gon = tachyctl_run(daemon, {"--unit", "gon", "angles"});
+  CHECK(gon.code == 0);
+  CHECK(shown_hz(gon) == doctest::Approx(100.0).epsilon(1e-4));
+  CHECK(gon.out.find(" gon\n") != std::string::npos);
+  const auto deg = tachyctl_run(daemon, {"angles"});
+  CHECK(shown_hz(deg) == doctest::Approx(90.0).epsilon(1e-4));
+  CHECK(deg.out.find("°") != std::string::npos);
+  const auto rad = tachyctl_run(daemon, {"--unit", "RAD", "angles"});
+  CHECK(shown_hz(rad) == doctest::Approx(kPi / 2).epsilon(1e-4));
+  CHECK(rad.out.find(" rad\n") != std::string::npos);
+  // A negative angle is a value, not an option (wrapped to [0, 360°)).
+  const auto negative = tachyctl_run(daemon, {"--json", "move", "-10", "85"});
+  REQUIRE(negative.code == 0);
+  CHECK(json_of(negative)["hz"].get<double>() == doctest::Approx(2 * kPi - 10 * kPi / 180).epsilon(1e-4));
+  const auto shot = tachyctl_run(daemon, {"--json", "measure", "--mode", "fast"});
+  REQUIRE(shot.code == 0);
+  const auto m = json_of(shot);
+  CHECK(m["mode"] == "fast");
+  CHECK(m["d"].get<double>() > 0.0);
+  const auto human = tachyctl_run(daemon, {"measure"});
+  CHECK(human.code == 0);
+  CHECK(human.out.find("d:  ") != std::string::npos);
+  CHECK(human.out.find("point (instrument frame)") != std::string::npos);
+}
+
+TEST_CASE("tachyctl laser stop and watch") {
+  DaemonFixture daemon;
+  CHECK(tachyctl_run(daemon, {"laser", "on"}).out == "on: true\n");
+  CHECK(tachyctl_run(daemon, {"--json", "laser", "off"}).out == "{\"on\":false}\n");
+  const auto stop = tachyctl_run(daemon, {"--json", "stop"});
+  CHECK(stop.code == 0);
+  CHECK(json_of(stop)["state"] == "idle");
+  // watch ends after --count events; another client makes some.
+  Run watched;
+  std::thread watcher([&] { watched = tachyctl_run(daemon, {"--json", "watch", "--count", "2", "measurements"}); });
+  auto actor = daemon.connect();
+  expect_ok(actor->call("control.acquire"));
+  for (int i = 0; i < 500; ++i) {
+    expect_ok(actor->call("instrument.measure"));
+    if (expect_ok(actor->call("system.status"))["clients"] == 1) break;  // the watcher is done
+    std::this_thread::sleep_for(5ms);
+  }
+  watcher.join();
+  CHECK(watched.code == 0);
+  std::istringstream lines(watched.out);
+  std::string line;
+  int events = 0;
+  while (std::getline(lines, line)) {
+    const auto event = nlohmann::json::parse(line);
+    CHECK(event["method"] == "event.measurements");
+    ++events;
+  }
+  CHECK(events == 2);
+}
+
+TEST_CASE("tachyctl scans wait for the job and print its points") {
+  DaemonFixture daemon;
+  const auto circle = tachyctl_run(daemon, {"scan", "circle", "--radius", "1", "--points", "4"});
+  CHECK(circle.code == 0);
+  CHECK(circle.out.find("job 1 done: 4 points") != std::string::npos);
+  const auto points = tachyctl_run(daemon, {"--json", "scan", "points", "--targets", "[[30,90],[35,95]]", "--tsp"});
+  CHECK(points.code == 0);
+  const auto result = json_of(points);
+  CHECK(result["points"].size() == 2);
+  CHECK(result["order"] == "tsp");
+  const auto queued = tachyctl_run(daemon, {"--json", "scan", "--no-wait", "grid", "--hz-min", "30", "--hz-max", "31",
+                                            "--v-min", "89", "--v-max", "90", "--step", "0.5"});
+  CHECK(queued.code == 0);
+  const auto job_id = json_of(queued)["job_id"].get<std::uint64_t>();
+  CHECK(job_id == 3);
+  std::string state;
+  for (int i = 0; i < 500 && state != "done"; ++i) {
+    const auto status = tachyctl_run(daemon, {"--json", "job", "status", std::to_string(job_id)});
+    REQUIRE(status.code == 0);
+    state = json_of(status)["state"].get<std::string>();
+    if (state != "done") std::this_thread::sleep_for(5ms);
+  }
+  CHECK(state == "done");
+  const auto list = tachyctl_run(daemon, {"job", "list"});
+  CHECK(list.code == 0);
+  CHECK(list.out.find("job 3 scan.grid done: 9/9") != std::string::npos);
+  const auto job_result = tachyctl_run(daemon, {"--json", "job", "result", "3"});
+  CHECK(json_of(job_result)["points"].size() == 9);
+  // A bad target list is a usage error; a range the daemon refuses, an RPC error.
+  CHECK(tachyctl_run(daemon, {"scan", "points", "--targets", "[[30]]"}).code == 2);
+  const auto refused = tachyctl_run(daemon, {"scan", "points", "--targets", "[[30,200]]"});
+  CHECK(refused.code == 1);
+  CHECK(refused.err.find("[invalid_params]") != std::string::npos);
+}
+
+TEST_CASE("tachyctl journal export pages through a journal larger than one page") {
+  DaemonFixture daemon;
+  nlohmann::json targets = nlohmann::json::array();
+  for (int i = 0; i < 120; ++i) targets.push_back(nlohmann::json::array({30.0 + 0.01 * i, 90.0}));
+  REQUIRE(tachyctl_run(daemon, {"scan", "points", "--targets", targets.dump()}).code == 0);
+  // Small output queues make small export pages (an eighth of the queue).
+  daemon.on_daemon([](app::Daemon& d) {
+    app::SessionLimits limits;
+    limits.max_queued_bytes = 32 * 1024;
+    d.server().set_limits(limits);
+    return 0;
+  });
+  const auto pages = tachyctl_run(daemon, {"--json", "journal", "export", "--format", "csv"});
+  REQUIRE(pages.code == 0);
+  // --json: one result per page.
+  CHECK(std::count(pages.out.begin(), pages.out.end(), '\n') > 1);
+  const auto csv = tachyctl_run(daemon, {"journal", "export", "--format", "csv"});
+  REQUIRE(csv.code == 0);
+  CHECK(csv.out.rfind("id,x_e,y_n,z_h", 0) == 0);
+  CHECK(std::count(csv.out.begin(), csv.out.end(), '\n') == 121);  // one header, 120 rows
+  CHECK(csv.out.find("id,x_e", 1) == std::string::npos);
+  const auto json = tachyctl_run(daemon, {"journal", "export", "--format", "json"});
+  REQUIRE(json.code == 0);
+  const auto records = nlohmann::json::parse(json.out);
+  REQUIRE(records.size() == 120);
+  CHECK(records.back()["id"] == 120);
+  const auto from = tachyctl_run(daemon, {"journal", "export", "--format", "json", "--from-id", "101"});
+  CHECK(nlohmann::json::parse(from.out).size() == 20);
+  const auto list = tachyctl_run(daemon, {"--json", "journal", "list", "--offset", "100", "--limit", "5"});
+  CHECK(json_of(list)["records"].size() == 5);
+}
+
+TEST_CASE("tachyctl exit codes 1 for daemon errors and 2 for usage and connection errors") {
+  DaemonFixture daemon;
+  const auto not_controller = tachyctl_run(daemon, {"call", "instrument.move", R"({"hz":1,"v":1.5})"});
+  CHECK(not_controller.code == 1);
+  CHECK(not_controller.err.find("[not_controller]") != std::string::npos);
+  CHECK(not_controller.out.empty());
+  const auto raw = tachyctl_run(daemon, {"--json", "call", "system.version"});
+  CHECK(raw.code == 0);
+  CHECK(json_of(raw)["protocol"] == 1);
+  CHECK(tachyctl_run(daemon, {"call", "no.such"}).code == 1);
+  CHECK(tachyctl_run(daemon, {"call", "system.ping", "[1]"}).code == 2);
+  CHECK(tachyctl_run(daemon, {"job", "status", "77"}).code == 1);
+  CHECK(tachyctl_run(daemon, {"--unit", "furlong", "angles"}).code == 2);
+  CHECK(tachyctl_run(daemon, {"laser", "maybe"}).code == 2);
+  CHECK(tachyctl_run(daemon, {"measure", "--mode", "slow"}).code == 2);
+  CHECK(tachyctl_run(daemon, {}).code == 2);
+  CHECK(tachyctl_run(daemon, {"frobnicate"}).code == 2);
+  // --help is not an error.
+  CHECK(tachyctl_run(daemon, {"--help"}).code == 0);
+  std::ostringstream out;
+  std::ostringstream err;
+  CHECK(tachyctl::run({"--connect", "127.0.0.1:1", "ping"}, out, err, false) == 2);
+  CHECK(err.str().find("cannot connect") != std::string::npos);
+  CHECK(tachyctl::run({"--connect", "no-port", "ping"}, out, err, false) == 2);
+}

@@ -1,0 +1,168 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "tachy/core/corner_procedure.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "corner_test_world.hpp"
+
+using namespace tachy;
+using core::CornerMethod;
+using corner_test::World;
+
+namespace {
+
+core::CornerResult result_of(const core::CornerStep& step) {
+  if (auto* f = std::get_if<core::CornerFailure>(&step)) FAIL_CHECK(f->code << ": " << f->message);
+  REQUIRE(std::holds_alternative<core::CornerResult>(step));
+  return std::get<core::CornerResult>(step);
+}
+
+double error_of(const core::CornerStep& step, const World& w) { return (result_of(step).point - w.ip()).norm(); }
+
+}  // namespace
+
+TEST_CASE("every method finds the corner of a noise-free planar face head-on") {
+  World w;
+  CHECK(error_of(corner_test::run(corner_test::options_for(CornerMethod::direct, w), w), w) < 1e-9);
+  // Nearby: the nearby point itself, 2.5 mm from the corner (Table 5.3).
+  CHECK(error_of(corner_test::run(corner_test::options_for(CornerMethod::nearby, w), w), w) ==
+        doctest::Approx(2.5e-3).epsilon(1e-3));
+  // Support point head-on: only the sphere-versus-plane range difference.
+  CHECK(error_of(corner_test::run(corner_test::options_for(CornerMethod::support_point, w), w), w) < 1e-6);
+  for (auto m : {CornerMethod::support_line, CornerMethod::support_plane, CornerMethod::robust_line,
+                 CornerMethod::robust_plane}) {
+    INFO(core::to_string(m));
+    CHECK(error_of(corner_test::run(corner_test::options_for(m, w), w), w) < 1e-8);
+  }
+}
+
+TEST_CASE("at 0.25 pi the support point keeps the systematic error the thesis reports and lines and planes do not") {
+  World w;
+  w.incidence_rad = std::numbers::pi / 4;
+  // Table 5.4 (n1, planar, 0.25 pi): support point 1.25e-3 m, line 2.8e-7, plane 6.4e-9.
+  CHECK(error_of(corner_test::run(corner_test::options_for(CornerMethod::support_point, w), w), w) ==
+        doctest::Approx(1.25e-3).epsilon(0.01));
+  for (auto m : {CornerMethod::support_plane, CornerMethod::robust_plane}) {
+    INFO(core::to_string(m));
+    CHECK(error_of(corner_test::run(corner_test::options_for(m, w), w), w) < 1e-8);
+  }
+  // Lines: shots at one V lie lower the farther they are, so the line dips
+  // slightly across the ray; Table 5.4 shows the same residue (2.8e-7 m).
+  for (auto m : {CornerMethod::support_line, CornerMethod::robust_line}) {
+    INFO(core::to_string(m));
+    CHECK(error_of(corner_test::run(corner_test::options_for(m, w), w), w) < 1e-5);
+  }
+}
+
+TEST_CASE("support shots stay inside the face and within their region") {
+  World w;
+  w.incidence_rad = std::numbers::pi / 4;
+  for (auto m : {CornerMethod::support_plane, CornerMethod::robust_plane}) {
+    auto o = corner_test::options_for(m, w);
+    const auto r = result_of(corner_test::run(o, w));
+    const double radius = m == CornerMethod::support_plane ? o.roi_radius_m : o.neighbourhood_radius_m;
+    const double clearance = (m == CornerMethod::support_plane ? 1.0 : 2.0) * 2.5e-3;
+    CHECK(r.support_indices.size() == core::default_support_count(m));
+    for (const auto i : r.support_indices) {
+      const auto& obs = *r.shots[i].observation;
+      const Eigen::Vector3d p = geometry::xyz_from_polar({obs.hz_rad, obs.v_rad, obs.distance_m}) - w.ip();
+      const double u = p.dot(w.u_axis());
+      const double v = p.dot(w.v_axis());
+      CHECK(u >= clearance * 0.99);
+      CHECK(v >= clearance * 0.99);
+      CHECK(std::hypot(u, v) <= radius * 1.02);
+    }
+  }
+}
+
+TEST_CASE("a creased face is refused by the plain plane and measured by the robust one") {
+  // The face curves away beyond 0.1 m from the vertical edge (32 mm at 0.5 m): a
+  // plain plane over the 0.5 m ROI is not planar; the 75 mm neighbourhood is.
+  World w;
+  w.sigma_d_m = 0.5e-3;
+  w.depth = [](double u, double) { return u > 0.1 ? 0.2 * (u - 0.1) * (u - 0.1) : 0.0; };
+  auto plain = corner_test::run(corner_test::options_for(CornerMethod::support_plane, w), w);
+  REQUIRE(std::holds_alternative<core::CornerFailure>(plain));
+  const auto& refusal = std::get<core::CornerFailure>(plain);
+  CHECK(refusal.code == "surface_not_planar");
+  CHECK(refusal.data["residuals_m"].size() == core::kDefaultPlaneSupports);
+
+  auto robust = corner_test::run(corner_test::options_for(CornerMethod::robust_plane, w), w);
+  CHECK(error_of(robust, w) < 2e-3);
+  CHECK(error_of(robust, w) < 4 * result_of(robust).sigma_m);
+}
+
+TEST_CASE("robust line finds the straight part beyond a fillet that fools the plain line") {
+  // A 30 mm fillet along the top edge (thesis Table 5.3): the plain line at
+  // 2.5 mm from the edge lies on the curve, about 13 mm behind the corner.
+  World w;
+  const double r = 0.03;
+  w.depth = [r](double, double v) {
+    const double q = std::max(r - v, 0.0);
+    return r - std::sqrt(r * r - q * q);
+  };
+  const double plain = error_of(corner_test::run(corner_test::options_for(CornerMethod::support_line, w), w), w);
+  CHECK(plain > 5e-3);
+  const double robust = error_of(corner_test::run(corner_test::options_for(CornerMethod::robust_line, w), w), w);
+  CHECK(robust < 1e-3);
+}
+
+TEST_CASE("user support directions skip the probes") {
+  World w;
+  auto o = corner_test::options_for(CornerMethod::support_plane, w);
+  o.face.reset();
+  o.support = {{-0.01, 1.5808}, {-0.02, 1.5808}, {-0.01, 1.5908}, {-0.03, 1.6}};
+  const auto r = result_of(corner_test::run(o, w));
+  CHECK(r.shots.size() == 4);
+  CHECK((r.point - w.ip()).norm() < 1e-8);
+  CHECK(r.residuals_m.size() == 4);
+}
+
+TEST_CASE("bad options and missing targets give specific failures") {
+  World w;
+  auto o = corner_test::options_for(CornerMethod::support_plane, w);
+  o.face.reset();
+  auto created = core::CornerProcedure::create(o);
+  REQUIRE(std::holds_alternative<core::CornerFailure>(created));
+  CHECK(std::get<core::CornerFailure>(created).code == "invalid_options");
+  CHECK(std::get<core::CornerFailure>(created).data["field"] == "face");
+
+  auto zenith = corner_test::options_for(CornerMethod::direct, w);
+  zenith.target.v_rad = 0.0;
+  auto z = core::CornerProcedure::create(zenith);
+  REQUIRE(std::holds_alternative<core::CornerFailure>(z));
+  CHECK(std::get<core::CornerFailure>(z).data["field"] == "target");
+
+  auto few = corner_test::options_for(CornerMethod::support_line, w);
+  few.support = {{0.0, 1.6}};
+  REQUIRE(std::holds_alternative<core::CornerFailure>(core::CornerProcedure::create(few)));
+
+  // The face is on the other side: the first probe misses.
+  auto wrong = corner_test::options_for(CornerMethod::support_plane, w);
+  wrong.face = core::CornerFace{+1, -1};
+  auto miss = corner_test::run(wrong, w);
+  REQUIRE(std::holds_alternative<core::CornerFailure>(miss));
+  CHECK(std::get<core::CornerFailure>(miss).code == "no_target");
+}
+
+TEST_CASE("the stated uncertainty covers the error on a noisy planar face") {
+  World w;
+  w.incidence_rad = std::numbers::pi / 4;
+  w.sigma_d_m = 0.75e-3;
+  for (auto m : {CornerMethod::support_line, CornerMethod::support_plane, CornerMethod::robust_plane}) {
+    int covered = 0;
+    const int tests = 200;
+    for (int k = 0; k < tests; ++k) {
+      auto o = corner_test::options_for(m, w);
+      o.seed = static_cast<std::uint64_t>(k + 1);
+      const auto r = result_of(corner_test::run(o, w));
+      if ((r.point - w.ip()).norm() <= 2 * r.sigma_m) ++covered;
+    }
+    INFO(core::to_string(m) << " covered " << covered << " of " << tests);
+    CHECK(covered >= 0.88 * tests);
+    CHECK(covered <= 0.995 * tests);
+  }
+}
