@@ -3,6 +3,7 @@
 // daemon: exit codes 0/1/2, --json printing exactly the result, --unit.
 #include <doctest/doctest.h>
 
+#include <atomic>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -114,14 +115,20 @@ TEST_CASE("tachyctl laser stop and watch") {
   CHECK(json_of(stop)["state"] == "idle");
   // watch ends after --count events; another client makes some.
   Run watched;
-  std::thread watcher([&] { watched = tachyctl_run(daemon, {"--json", "watch", "--count", "2", "measurements"}); });
+  std::atomic<bool> watching = true;
+  std::thread watcher([&] {
+    watched = tachyctl_run(daemon, {"--json", "watch", "--count", "2", "measurements"});
+    watching = false;
+  });
   auto actor = daemon.connect();
   expect_ok(actor->call("control.acquire"));
-  for (int i = 0; i < 500; ++i) {
+  // Shots until the watcher has seen two (it may subscribe after the first few).
+  int shots = 0;
+  for (; watching && shots < 5000; ++shots) {
     expect_ok(actor->call("instrument.measure"));
-    if (expect_ok(actor->call("system.status"))["clients"] == 1) break;  // the watcher is done
     std::this_thread::sleep_for(5ms);
   }
+  REQUIRE(shots < 5000);
   watcher.join();
   CHECK(watched.code == 0);
   std::istringstream lines(watched.out);
