@@ -51,5 +51,31 @@ ctl journal export --format csv | head -5
 printf '\nThe same over plain netcat:\n$ printf %%s\\\\n %s | nc -q1 127.0.0.1 %s\n' \
   "'{\"jsonrpc\":\"2.0\",\"id\":1,\"method\":\"system.ping\"}'" "$port"
 printf '%s\n' '{"jsonrpc":"2.0","id":1,"method":"system.ping"}' | nc -q1 127.0.0.1 "$port"
-printf '\nCorner measurement with support points/lines/planes and registration to the CAD model\n'
-printf 'are the next features (see the issues); this session shows what exists today.\n'
+
+# Assisted corner measurement (thesis ch. 5): the target board's top-right
+# corner with every method, beside the simulator's ground truth (sim.truth,
+# turned into the instrument frame with the station pose it reports).
+printf '\n== The board'"'"'s top-right corner with every corner method, against the ground truth\n'
+printf '$ tachyctl --unit rad corner METHOD 0.062419 1.524047 --face lower_left\n'
+read -r truth_x truth_y truth_z < <(ctl --json call sim.truth | jq -r '
+  .station as $s | ($s.heading_rad) as $h
+  | (.corners[] | select(.name == "board_top_right") | .point) as $p
+  | ($p.x - $s.position.x) as $rx | ($p.y - $s.position.y) as $ry
+  | "\($rx * ($h | cos) - $ry * ($h | sin)) \($rx * ($h | sin) + $ry * ($h | cos)) \($p.z - $s.position.z)"')
+printf '%-14s %9s %9s %9s %11s %11s %7s\n' method "x [m]" "y [m]" "z [m]" "error [mm]" "sigma [mm]" shots
+printf '%-14s %9.4f %9.4f %9.4f\n' "ground truth" "$truth_x" "$truth_y" "$truth_z"
+for method in direct nearby support_point support_line support_plane robust_line robust_plane; do
+  result=$(ctl --json --unit rad corner "$method" 0.062419 1.524047 --face lower_left 2>&1) || true
+  if ! jq -e '.point' >/dev/null 2>&1 <<<"$result"; then
+    printf '%-14s %s\n' "$method" "$(jq -r '.error.code + ": " + .error.message' <<<"$result" 2>/dev/null || echo "$result")"
+    continue
+  fi
+  read -r x y z sigma shots < <(jq -r '"\(.point.x) \(.point.y) \(.point.z) \(.sigma_m) \(.measurements | length)"' <<<"$result")
+  awk -v m="$method" -v x="$x" -v y="$y" -v z="$z" -v s="$sigma" -v n="$shots" \
+      -v tx="$truth_x" -v ty="$truth_y" -v tz="$truth_z" 'BEGIN {
+    e = sqrt((x - tx) ^ 2 + (y - ty) ^ 2 + (z - tz) ^ 2)
+    printf "%-14s %9.4f %9.4f %9.4f %11.2f %11.2f %7d\n", m, x, y, z, 1e3 * e, 1e3 * s, n }'
+done
+printf '\ndirect aims the beam at the corner itself: its footprint straddles the board and the wall\n'
+printf 'behind (thesis fig. 5.1); the support methods intersect the view ray with a fitted line or plane.\n'
+printf '\nRegistration to the CAD model is the next feature (see the issues).\n'

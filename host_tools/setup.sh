@@ -19,6 +19,7 @@ packages=(
   libtinyobjloader-dev           # OBJ parser (used header-only)
   libstb-dev                     # PNG writer for camera images (used header-only)
   netcat-openbsd                 # the README's terminal-scripting example
+  jq                             # JSON on the command line: the demo reads tachyctl --json with it
 )
 if [[ "${1:-}" == "--cross" ]]; then
   packages+=(g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user)

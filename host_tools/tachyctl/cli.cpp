@@ -14,6 +14,7 @@
 
 #include <charconv>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <ostream>
 #include <optional>
@@ -140,7 +141,19 @@ json wait_for_job(Session& session, const Global& g, std::uint64_t job_id) {
   return session.call("job.result", {{"job_id", job_id}});
 }
 
-int run_job(Session& session, const Global& g, const std::string& method, const json& params, bool wait) {
+/// A corner.measure result: the point, its stated uncertainty and how it was measured.
+void print_corner(std::ostream& out, const json& r) {
+  if (r.contains("point")) {
+    const auto& p = r["point"];
+    fmt::print(out, "corner ({}): x {:.4f} m  y {:.4f} m  z {:.4f} m  sigma {:.2f} mm\n", r.value("method", std::string{}),
+               p.value("x", 0.0), p.value("y", 0.0), p.value("z", 0.0), 1e3 * r.value("sigma_m", 0.0));
+    fmt::print(out, "{} shots, support at {:.1f} mm from the corner on average\n",
+               r.value("measurements", json::array()).size(), 1e3 * r.value("support_distance_m", 0.0));
+  }
+}
+
+int run_job(Session& session, const Global& g, const std::string& method, const json& params, bool wait,
+            const std::function<void(std::ostream&, const json&)>& print_body = {}) {
   session.take_control();
   if (wait) session.call("events.subscribe", {{"topics", {"progress"}}});
   const json started = session.call(method, params);
@@ -151,10 +164,20 @@ int run_job(Session& session, const Global& g, const std::string& method, const 
   }
   const json result = wait_for_job(session, g, job_id);
   print_as(g, result, [&](const json& r) {
-    const json points = r.value("points", json::array());
-    print_points(*g.out, points, g.unit);
-    fmt::print(*g.out, "job {} {}: {} points, instrument time {:.1f} s\n", job_id, r.value("state", std::string{}),
-               points.size(), r.value("instrument_time_s", 0.0));
+    if (print_body) {
+      print_body(*g.out, r);
+      fmt::print(*g.out, "job {} {}, instrument time {:.1f} s\n", job_id, r.value("state", std::string{}),
+                 r.value("instrument_time_s", 0.0));
+    } else {
+      const json points = r.value("points", json::array());
+      print_points(*g.out, points, g.unit);
+      fmt::print(*g.out, "job {} {}: {} points, instrument time {:.1f} s\n", job_id, r.value("state", std::string{}),
+                 points.size(), r.value("instrument_time_s", 0.0));
+    }
+    if (r.contains("error")) {
+      fmt::print(*g.out, "error {}: {}\n", r["error"].value("code", std::string{}),
+                 r["error"].value("message", std::string{}));
+    }
   });
   return result.value("state", std::string{}) == "done" ? kExitOk : kExitRpcError;
 }
@@ -293,6 +316,24 @@ int run_command(const std::vector<std::string>& args, Global& g, std::ostream& o
   grid->add_option("--v-max", v_max)->required();
   grid->add_option("--step", step, "angular step (in --unit)")->required();
 
+  auto* corner = cli.add_subcommand("corner", "assisted corner measurement (thesis ch. 5) of the corner at HZ V");
+  std::string corner_method;
+  double corner_hz = 0.0;
+  double corner_v = 0.0;
+  std::string corner_face;
+  std::vector<double> corner_pixel;
+  bool corner_no_wait = false;
+  corner->add_option("METHOD", corner_method,
+                     "direct, nearby, support_point, support_line, support_plane, robust_line or robust_plane")
+      ->required();
+  corner->add_option("HZ", corner_hz, "direction of the corner (in --unit)")->required();
+  corner->add_option("V", corner_v, "zenith angle of the corner (in --unit)")->required();
+  corner->add_option("--face", corner_face,
+                     "where the measurable face lies around the corner: lower_left, lower_right, upper_left, "
+                     "upper_right (the support directions are chosen inside it)");
+  corner->add_option("--pixel", corner_pixel, "U V: the corner as a pixel of the image captured at HZ V")
+      ->expected(2);
+  corner->add_flag("--no-wait", corner_no_wait, "print the job id instead of waiting for the result");
   auto* job = cli.add_subcommand("job", "job status, list, cancel, result");
   job->require_subcommand(1);
   std::uint64_t job_id = 0;
@@ -386,6 +427,12 @@ int run_command(const std::vector<std::string>& args, Global& g, std::ostream& o
     const json params = {{"hz_min", u(hz_min)}, {"hz_max", u(hz_max)}, {"v_min", u(v_min)},
                          {"v_max", u(v_max)},   {"step_rad", u(step)}};
     return run_job(session, g, "scan.grid", params, !no_wait);
+  } else if (*corner) {
+    json target = {{"hz", u(corner_hz)}, {"v", u(corner_v)}};
+    if (!corner_pixel.empty()) target["pixel"] = corner_pixel;
+    json params = {{"method", corner_method}, {"target", target}};
+    if (!corner_face.empty()) params["face"] = corner_face;
+    return run_job(session, g, "corner.measure", params, !corner_no_wait, print_corner);
   } else if (*job_status) {
     print_result(g, session.call("job.status", {{"job_id", job_id}}));
   } else if (*job_list) {

@@ -234,3 +234,28 @@ TEST_CASE("tachyctl exit codes 1 for daemon errors and 2 for usage and connectio
   CHECK(err.str().find("cannot connect") != std::string::npos);
   CHECK(tachyctl::run({"--connect", "no-port", "ping"}, out, err, false) == 2);
 }
+
+TEST_CASE("tachyctl corner measures the lab board corner and prints it") {
+  DaemonFixture daemon;
+  // The board's top-right corner of the lab scene: instrument frame (0.3, 4.8, 0.225) m.
+  const auto measured = tachyctl_run(
+      daemon, {"--json", "--unit", "rad", "corner", "support_line", "0.062419", "1.524047", "--face", "lower_left"});
+  REQUIRE(measured.code == 0);
+  const auto result = json_of(measured);
+  CHECK(result["method"] == "support_line");
+  CHECK(result["point"]["x"].get<double>() == doctest::Approx(0.3).epsilon(0.01));
+  CHECK(result["point"]["y"].get<double>() == doctest::Approx(4.8).epsilon(0.001));
+  CHECK(result["point"]["z"].get<double>() == doctest::Approx(0.225).epsilon(0.02));
+  CHECK(result["sigma_m"].get<double>() > 0.0);
+
+  const auto human = tachyctl_run(daemon, {"--unit", "rad", "corner", "nearby", "0.062419", "1.524047", "--face",
+                                           "lower_left"});
+  CHECK(human.code == 0);
+  CHECK(human.out.find("corner (nearby): x 0.") != std::string::npos);
+  CHECK(human.out.find("sigma") != std::string::npos);
+
+  // A missing zenith angle is a usage error; an unknown method the daemon's invalid params.
+  CHECK(tachyctl_run(daemon, {"corner", "nearby", "3.5"}).code == 2);
+  const auto unknown = tachyctl_run(daemon, {"--unit", "rad", "corner", "best", "0.062419", "1.524047"});
+  CHECK(unknown.code == 1);
+}
