@@ -14,6 +14,10 @@
 namespace tachy::mesh_io {
 namespace {
 
+/// Longest list (a face's vertex count) accepted: far above any real
+/// polygon, and small enough to convert exactly.
+constexpr double kMaxListLength = 1 << 20;
+
 enum class Encoding { ascii, little_endian, big_endian };
 
 enum class Type { int8, uint8, int16, uint16, int32, uint32, float32, float64 };
@@ -328,9 +332,11 @@ ParseResult parse_ply(std::string_view bytes, const ImportOptions& options, cons
         const auto count_value = reader.read(property.count_type);
         if (!count_value) return ParseError{fmt::format("PLY: element '{}' {}: {}", element.name, instance, reader.error())};
         const std::string where = reader.where();
-        if (*count_value < 0) {
-          return ParseError{fmt::format("PLY: element '{}' {} ({}): negative list length {}", element.name, instance,
-                                        where, *count_value)};
+        // The count type may be a float in a hostile file: anything but a whole
+        // number in range would be undefined behaviour to convert.
+        if (!(*count_value >= 0) || *count_value > kMaxListLength || *count_value != std::floor(*count_value)) {
+          return ParseError{fmt::format("PLY: element '{}' {} ({}): list length {} is not a whole number in [0, {}]",
+                                        element.name, instance, where, *count_value, kMaxListLength)};
         }
         const auto length = static_cast<std::uint64_t>(*count_value);
         const bool is_indices = is_face && static_cast<int>(pi) == index_property;
@@ -344,7 +350,8 @@ ParseResult parse_ply(std::string_view bytes, const ImportOptions& options, cons
           const auto value = reader.read(property.type);
           if (!value) return ParseError{fmt::format("PLY: element '{}' {}: {}", element.name, instance, reader.error())};
           if (!is_indices) continue;
-          if (!std::isfinite(*value) || *value < 0 || *value >= static_cast<double>(vertex_element->count)) {
+          if (!std::isfinite(*value) || *value < 0 || *value >= static_cast<double>(vertex_element->count) ||
+              *value != std::floor(*value)) {
             return ParseError{fmt::format("PLY: face {} ({}): vertex index {} out of range ({} vertices)", instance,
                                           where, *value, vertex_element->count)};
           }

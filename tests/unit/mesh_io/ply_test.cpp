@@ -112,3 +112,15 @@ TEST_CASE("PLY polygons are fan-triangulated and unknown elements skipped") {
   CHECK(parsed.mesh.triangles[2] == geometry::TriangleIndices{0, 3, 4});
   CHECK(parsed.mesh.vertices[4].x() == doctest::Approx(-1.0));
 }
+
+TEST_CASE("PLY list lengths must be whole numbers in range whatever the text says") {
+  // Found by fuzzing: an ASCII list length of 2.2e74 (integral, but far outside
+  // the declared uchar) was converted to an integer.
+  const std::string header =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n";
+  CHECK(contains(error_of(mesh_io::parse_ply(header + "2.2e74 0 1 2\n")), "list length 2.2e+74 is not a whole number"));
+  CHECK(contains(error_of(mesh_io::parse_ply(header + "3.5 0 1 2\n")), "'3.5' is not an integer"));
+  CHECK(contains(error_of(mesh_io::parse_ply(header + "3 0 1.5 2\n")), "'1.5' is not an integer"));
+  CHECK(ok(mesh_io::parse_ply(header + "3 0 1 2\n")).mesh.triangle_count() == 1);
+}
