@@ -5,6 +5,7 @@
 #
 #   host_tools/setup.sh            build + host tests
 #   host_tools/setup.sh --cross    also the aarch64/armhf cross compilers and qemu-user
+#   host_tools/setup.sh --fuzz     also clang and libFuzzer (the fuzz preset)
 set -euo pipefail
 
 packages=(
@@ -21,9 +22,13 @@ packages=(
   netcat-openbsd                 # the README's terminal-scripting example
   jq                             # JSON on the command line: the demo reads tachyctl --json with it
 )
-if [[ "${1:-}" == "--cross" ]]; then
-  packages+=(g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user)
-fi
+for option in "$@"; do
+  case $option in
+    --cross) packages+=(g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user) ;;
+    --fuzz) packages+=(clang libclang-rt-14-dev) ;;  # libFuzzer and the sanitizer runtimes
+    *) echo "setup.sh: unknown option $option (known: --cross, --fuzz)" >&2; exit 2 ;;
+  esac
+done
 if [[ "${TACHY_SETUP_EXTRA:-}" != "" ]]; then
   read -r -a extra <<<"${TACHY_SETUP_EXTRA}"
   packages+=("${extra[@]}")

@@ -39,7 +39,7 @@ nlohmann::json merge_files(const std::vector<std::string>& files) {
     nlohmann::json doc;
     try {
       doc = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for 1e5555
       throw std::runtime_error(path + " is not JSON: " + e.what());
     }
     if (!doc.is_object() || !doc.contains("cells") || !doc["cells"].is_array()) {

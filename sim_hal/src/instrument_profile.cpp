@@ -407,7 +407,7 @@ InstrumentProfile profile_from_json_string(std::string_view text) {
   json document;
   try {
     document = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e5555
     throw ProfileError(std::string("profile is not valid JSON: ") + e.what());
   }
   return profile_from_json(document);

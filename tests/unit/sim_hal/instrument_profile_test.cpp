@@ -141,6 +141,9 @@ TEST_CASE("errors name the offending field") {
   CHECK(contains(error_of(R"({"base": "nope"})"), "unknown built-in profile 'nope'"));
   CHECK(contains(error_of("[1, 2]"), "must be a JSON object"));
   CHECK(contains(error_of("{"), "not valid JSON"));
+  // Found by fuzzing: a number beyond double's range is nlohmann's out_of_range, not a parse_error.
+  CHECK(contains(error_of("1E5555555555"), "not valid JSON"));
+  CHECK(contains(error_of(R"({"edm": {"u1_m": 1e400}})"), "not valid JSON"));
 }
 
 TEST_CASE("an explicit DH chain is read from JSON") {
