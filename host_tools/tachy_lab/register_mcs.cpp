@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "lab_command.hpp"
+#include "study_runner.hpp"
 #include "tachy/core/registration_procedure.hpp"
 #include "tachy/geometry/angles.hpp"
 #include "tachy/sim/instrument_profile.hpp"
@@ -79,7 +80,6 @@ struct TestOutcome {
   std::size_t corner_retries = 0;  ///< scans that found no corner before the one used
 };
 
-std::uint64_t mix(std::uint64_t a, std::uint64_t b) { return sim::splitmix64_mix(a ^ sim::splitmix64_mix(b + 0x9e37)); }
 
 template <class T, class Start>
 hal::Result<T> wait_for(boost::asio::io_context& io, Start&& start) {
@@ -118,13 +118,13 @@ bool visible(const core::CadModel& cad, const Vector3d& from, const Vector3d& p)
 TestOutcome run_test(const Options& opt, std::size_t set_init, AsBuilt variant, std::size_t noise, std::size_t test,
                      boost::asio::io_context& io) {
   TestOutcome out;
-  const auto spec = sim::scenes::make_room_spec(mix(opt.seed, test));
+  const auto spec = sim::scenes::make_room_spec(mix_seed(opt.seed, test));
   auto scene = std::make_shared<const sim::Scene>(sim::scenes::make_room_scene(spec, variant));
   auto cad_built = core::CadModel::build(*scene->cad_mesh, "room CAD");
   const auto cad = std::get<std::shared_ptr<const core::CadModel>>(cad_built);
   const sim::InstrumentProfile profile = sim::builtin_profile(noise == 0 ? "ideal" : "thesis-mcs");
   sim::SimOptions so;
-  so.seed = mix(mix(opt.seed, 77 + set_init * 8 + static_cast<std::size_t>(variant) * 2 + noise), test);
+  so.seed = mix_seed(mix_seed(opt.seed, 77 + set_init * 8 + static_cast<std::size_t>(variant) * 2 + noise), test);
   sim::SimInstrument inst(io.get_executor(), scene, profile, so);
   const Eigen::Isometry3d T_true = sim::world_from_instrument(inst.true_station());
   const Vector3d station = T_true.translation();
@@ -137,7 +137,7 @@ TestOutcome run_test(const Options& opt, std::size_t set_init, AsBuilt variant, 
     if (c.name.rfind("corner_", 0) != 0 || !visible(*cad, station, c.p_world)) continue;
     (c.name.find("ceiling") != std::string::npos ? ceiling : floor).push_back(c.p_world);
   }
-  std::mt19937_64 rng(mix(opt.seed, 5000 + test));
+  std::mt19937_64 rng(mix_seed(opt.seed, 5000 + test));
   std::shuffle(ceiling.begin(), ceiling.end(), rng);
   std::shuffle(floor.begin(), floor.end(), rng);
 
@@ -208,7 +208,7 @@ TestOutcome run_test(const Options& opt, std::size_t set_init, AsBuilt variant, 
 
   core::RefineProcedureOptions ro;
   ro.sampling.samples = opt.samples;
-  ro.sampling.seed = mix(opt.seed, 9000 + test);
+  ro.sampling.seed = mix_seed(opt.seed, 9000 + test);
   ro.icp.dof = dof;
   auto refine = core::RefineProcedure::create(cad, T_init, pointing, profile.servo, ro);
   if (auto* e = std::get_if<core::RegistrationError>(&refine)) {
@@ -232,22 +232,6 @@ struct Item {
   std::size_t init, variant, noise, test;
 };
 
-std::pair<std::size_t, std::size_t> parse_shard(const std::string& text) {
-  const auto slash = text.find('/');
-  std::size_t i = 0, n = 0;
-  try {
-    if (slash == std::string::npos) throw std::invalid_argument("no slash");
-    i = std::stoul(text.substr(0, slash));
-    n = std::stoul(text.substr(slash + 1));
-  } catch (const std::exception&) {
-    throw CLI::ValidationError("--shard", "expected i/n with 1 <= i <= n, e.g. 2/8, got '" + text + "'");
-  }
-  if (i < 1 || i > n || n > kMaxTests) {
-    throw CLI::ValidationError("--shard", "expected i/n with 1 <= i <= n <= 100000, got '" + text + "'");
-  }
-  return {i, n};
-}
-
 double rms(const std::vector<double>& v) {
   if (v.empty()) return 0.0;
   double s = 0.0;
@@ -257,42 +241,27 @@ double rms(const std::vector<double>& v) {
 
 int run(const Options& opt) {
   const auto start = std::chrono::steady_clock::now();
-  const auto [shard_i, shard_n] = parse_shard(opt.shard);
+  const Shard shard = parse_shard(opt.shard);
   std::vector<Item> items;
   std::size_t k = 0;
   for (std::size_t init = 0; init < 2; ++init) {
     for (std::size_t v = 0; v < kVariants.size(); ++v) {
       for (std::size_t noise = 0; noise < 2; ++noise) {
         for (std::size_t t = 0; t < opt.tests; ++t, ++k) {
-          if (k % shard_n == shard_i - 1) items.push_back({init, v, noise, t});
+          if (shard.contains(k)) items.push_back({init, v, noise, t});
         }
       }
     }
   }
   std::vector<TestOutcome> results(items.size());
   const std::size_t workers = static_cast<std::size_t>(std::max(1, opt.threads));
-  std::vector<std::thread> threads;
-  std::vector<std::string> errors(workers);
-  for (std::size_t w = 0; w < workers; ++w) {
-    threads.emplace_back([&, w] {
-      boost::asio::io_context io;
-      try {
-        for (std::size_t i = w; i < items.size(); i += workers) {
-          const Item& it = items[i];
-          results[i] = run_test(opt, it.init, kVariants[it.variant], it.noise, it.test, io);
-        }
-      } catch (const std::exception& e) {
-        errors[w] = e.what();
-      }
-    });
-  }
-  for (auto& t : threads) t.join();
-  for (const auto& e : errors) {
-    if (!e.empty()) {
-      std::fprintf(stderr, "tachy-lab register-mcs: %s\n", e.c_str());
-      return 1;
+  run_on_workers(opt.threads, [&](std::size_t w, std::size_t n) {
+    boost::asio::io_context io;
+    for (std::size_t i = w; i < items.size(); i += n) {
+      const Item& it = items[i];
+      results[i] = run_test(opt, it.init, kVariants[it.variant], it.noise, it.test, io);
     }
-  }
+  });
 
   nlohmann::json sets = nlohmann::json::array();
   for (std::size_t init = 0; init < 2; ++init) {
@@ -357,7 +326,7 @@ int run(const Options& opt) {
     return 0;
   }
   std::printf("tachy-lab register-mcs: %zu test(s) per set (shard %zu/%zu), seed %llu, %s, %zu samples, %.1f s wall on %zu thread(s)\n",
-              opt.tests, shard_i, shard_n, static_cast<unsigned long long>(opt.seed), opt.dof.c_str(), opt.samples,
+              opt.tests, shard.index, shard.count, static_cast<unsigned long long>(opt.seed), opt.dof.c_str(), opt.samples,
               wall_s, workers);
   std::printf("%-10s %5s %8s %11s %11s %11s %11s %11s %8s\n", "set", "tests", "success", "e_t init", "e_r init",
               "e_t ICP", "e_r ICP", "max e_t ICP", "time s");

@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "lab_command.hpp"
+#include "study_runner.hpp"
 #include "support_mcs_plot.hpp"
 #include "tachy/core/corner_procedure.hpp"
 #include "tachy/geometry/angles.hpp"
@@ -120,7 +121,6 @@ struct Outcome {
   std::string failure;
 };
 
-std::uint64_t mix(std::uint64_t a, std::uint64_t b) { return sim::splitmix64_mix(a ^ sim::splitmix64_mix(b + 0x9e37)); }
 
 /// Waits for one HAL completion on a private io_context: the simulator in
 /// instant mode posts its completion, and run() returns once it was handled.
@@ -228,7 +228,7 @@ void run_items(const Options& opt, const std::vector<Item>& items, std::size_t f
     std::shared_ptr<const sim::SceneRaycaster> raycaster;
     if (kSurfaces[it.surface] == TargetSurface::uneven) {
       // A new uneven surface for every test, the same at both angles and noises.
-      params.seed = mix(opt.seed, 1000003 + it.test);
+      params.seed = mix_seed(opt.seed, 1000003 + it.test);
       scene = std::make_shared<const sim::Scene>(sim::scenes::make_corner_target_scene(params));
       raycaster = sim::make_raycaster(scene);
     } else {
@@ -246,7 +246,7 @@ void run_items(const Options& opt, const std::vector<Item>& items, std::size_t f
     out.resize(methods.size());
     for (std::size_t m = 0; m < methods.size(); ++m) {
       const std::uint64_t test_seed =
-          mix(mix(mix(mix(opt.seed, it.angle), it.surface * 2 + it.noise), m), it.test);
+          mix_seed(mix_seed(mix_seed(mix_seed(opt.seed, it.angle), it.surface * 2 + it.noise), m), it.test);
       sim::SimOptions so;
       so.seed = test_seed;
       sim::SimInstrument instrument(io.get_executor(), scene, raycaster, profile, so);
@@ -263,24 +263,8 @@ struct CellSummary {
   double mean = 0, sigma = 0, support = 0, coverage = 0;
 };
 
-std::pair<std::size_t, std::size_t> parse_shard(const std::string& text) {
-  const auto slash = text.find('/');
-  std::size_t i = 0, n = 0;
-  try {
-    if (slash == std::string::npos) throw std::invalid_argument("no slash");
-    i = std::stoul(text.substr(0, slash));
-    n = std::stoul(text.substr(slash + 1));
-  } catch (const std::exception&) {
-    throw CLI::ValidationError("--shard", "expected i/n with 1 <= i <= n, e.g. 2/8, got '" + text + "'");
-  }
-  if (n < 1 || i < 1 || i > n || n > 100000) {
-    throw CLI::ValidationError("--shard", "expected i/n with 1 <= i <= n <= 100000, got '" + text + "'");
-  }
-  return {i, n};
-}
-
 int run(const Options& opt) {
-  const auto [shard_i, shard_n] = parse_shard(opt.shard);
+  const Shard shard = parse_shard(opt.shard);
   const auto start = std::chrono::steady_clock::now();
   std::vector<Item> all;
   for (std::size_t a = 0; a < kAngles.size(); ++a)
@@ -289,25 +273,11 @@ int run(const Options& opt) {
         for (std::size_t t = 0; t < opt.tests; ++t) all.push_back({a, s, n, t});
   std::vector<Item> items;
   for (std::size_t k = 0; k < all.size(); ++k) {
-    if (k % shard_n == shard_i - 1) items.push_back(all[k]);
+    if (shard.contains(k)) items.push_back(all[k]);
   }
   std::vector<std::vector<Outcome>> results(items.size());
   const std::size_t workers = static_cast<std::size_t>(std::max(1, opt.threads));
-  std::vector<std::thread> threads;
-  std::vector<std::exception_ptr> errors(workers);
-  for (std::size_t w = 0; w < workers; ++w) {
-    threads.emplace_back([&, w] {
-      try {
-        run_items(opt, items, w, workers, results);
-      } catch (...) {
-        errors[w] = std::current_exception();
-      }
-    });
-  }
-  for (auto& t : threads) t.join();
-  for (auto& e : errors) {
-    if (e) std::rethrow_exception(e);
-  }
+  run_on_workers(opt.threads, [&](std::size_t w, std::size_t n) { run_items(opt, items, w, n, results); });
 
   // Summaries in the cell order; accumulated in item order, so the
   // numbers do not depend on the thread count.
@@ -400,7 +370,7 @@ int run(const Options& opt) {
     return 0;
   }
   std::printf("tachy-lab support-mcs: %zu test(s) per cell (shard %zu/%zu), seed %llu, %.1f s wall on %zu thread(s)\n",
-              opt.tests, shard_i, shard_n, static_cast<unsigned long long>(opt.seed), wall_s, workers);
+              opt.tests, shard.index, shard.count, static_cast<unsigned long long>(opt.seed), wall_s, workers);
   std::printf("%-7s %-7s %-14s | %10s %10s %10s %6s | %10s %10s | %10s %10s %10s %6s | %10s %10s\n", "angle",
               "surface", "method", "support[m]", "d[m] n1", "s(d) n1", "cov", "thesis d", "thesis s", "support[m]",
               "d[m] n2", "s(d) n2", "cov", "thesis d", "thesis s");

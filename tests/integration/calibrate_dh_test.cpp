@@ -19,19 +19,9 @@ using namespace std::chrono_literals;
 using testing::DaemonFixture;
 using testing::error_code_of;
 using testing::expect_ok;
+using testing::wait_for_job_end;
 
 namespace {
-
-nlohmann::json wait_for_end(protocol_client::Client& client, std::uint64_t job_id) {
-  for (int i = 0; i < 4000; ++i) {
-    const auto status = expect_ok(client.call("job.status", {{"job_id", job_id}}));
-    const auto state = status["state"].get<std::string>();
-    if (state != "queued" && state != "running") return status;
-    std::this_thread::sleep_for(5ms);
-  }
-  FAIL("job did not end");
-  return {};
-}
 
 /// A file that is removed when the test ends.
 class TempFile {
@@ -70,7 +60,7 @@ nlohmann::json calibrate(const std::string& profile, const nlohmann::json& param
   const auto started = expect_ok(client->call("calibrate.dh", params));
   CHECK(started["kind"] == "calibrate.dh");
   const auto job_id = started["job_id"].get<std::uint64_t>();
-  const auto end = wait_for_end(*client, job_id);
+  const auto end = wait_for_job_end(*client, job_id);
   REQUIRE(end["state"] == "done");
   std::size_t last_step = 0;
   while (auto event = client->next_event(100ms)) {

@@ -17,19 +17,9 @@ using namespace std::chrono_literals;
 using testing::DaemonFixture;
 using testing::error_code_of;
 using testing::expect_ok;
+using testing::wait_for_job_end;
 
 namespace {
-
-nlohmann::json wait_for_end(protocol_client::Client& client, std::uint64_t job_id) {
-  for (int i = 0; i < 4000; ++i) {
-    const auto status = expect_ok(client.call("job.status", {{"job_id", job_id}}));
-    const auto state = status["state"].get<std::string>();
-    if (state != "queued" && state != "running") return status;
-    std::this_thread::sleep_for(5ms);
-  }
-  FAIL("job did not end");
-  return {};
-}
 
 /// The named corner of sim.truth in the instrument frame.
 Eigen::Vector3d truth_in_instrument(protocol_client::Client& client, const std::string& name) {
@@ -55,7 +45,7 @@ Eigen::Vector3d truth_in_instrument(protocol_client::Client& client, const std::
 nlohmann::json measure(protocol_client::Client& client, const nlohmann::json& params) {
   const auto started = expect_ok(client.call("corner.measure", params));
   const auto job_id = started["job_id"].get<std::uint64_t>();
-  const auto end = wait_for_end(client, job_id);
+  const auto end = wait_for_job_end(client, job_id);
   const auto result = expect_ok(client.call("job.result", {{"job_id", job_id}}));
   if (end["state"] != "done") FAIL_CHECK("job ended " << end.dump() << " result " << result.dump());
   return result;

@@ -13,21 +13,7 @@ using namespace std::chrono_literals;
 using testing::DaemonFixture;
 using testing::error_code_of;
 using testing::expect_ok;
-
-namespace {
-
-nlohmann::json wait_for_end(protocol_client::Client& client, std::uint64_t job_id) {
-  for (int i = 0; i < 2000; ++i) {
-    const auto status = expect_ok(client.call("job.status", {{"job_id", job_id}}));
-    const auto state = status["state"].get<std::string>();
-    if (state != "queued" && state != "running") return status;
-    std::this_thread::sleep_for(5ms);
-  }
-  FAIL("job did not end");
-  return {};
-}
-
-}  // namespace
+using testing::wait_for_job_end;
 
 TEST_CASE("a 40-point circle scan measures eqn 6.2 in order with progress events") {
   DaemonFixture daemon;
@@ -37,7 +23,7 @@ TEST_CASE("a 40-point circle scan measures eqn 6.2 in order with progress events
   expect_ok(client->call("instrument.move", {{"hz", 0.4}, {"v", 1.45}}));
   const auto started = expect_ok(client->call("scan.circle", {{"radius_rad", 0.05}, {"points", 40}}));
   const auto job_id = started["job_id"].get<std::uint64_t>();
-  const auto end = wait_for_end(*client, job_id);
+  const auto end = wait_for_job_end(*client, job_id);
   CHECK(end["state"] == "done");
   CHECK(end["step"] == 40);
   const auto result = expect_ok(client->call("job.result", {{"job_id", job_id}}));
@@ -81,7 +67,7 @@ TEST_CASE("scan.points in tsp order never plans more slew than the given order")
   }
   const auto started = expect_ok(client->call("scan.points", {{"targets", targets}, {"order", "tsp"}}));
   const auto job_id = started["job_id"].get<std::uint64_t>();
-  CHECK(wait_for_end(*client, job_id)["state"] == "done");
+  CHECK(wait_for_job_end(*client, job_id)["state"] == "done");
   const auto result = expect_ok(client->call("job.result", {{"job_id", job_id}}));
   CHECK(result["planned_slew_s"].get<double>() <= result["given_order_slew_s"].get<double>());
   CHECK(result["points"].size() == 12);
@@ -107,7 +93,7 @@ TEST_CASE("stopping a running scan keeps what was measured") {
   }
   const auto stopped = expect_ok(stopper->call("instrument.stop", nlohmann::json::object(), 10s));
   CHECK(stopped["state"] == "idle");
-  const auto end = wait_for_end(*client, job_id);
+  const auto end = wait_for_job_end(*client, job_id);
   CHECK(end["state"] == "cancelled");
   const auto result = expect_ok(client->call("job.result", {{"job_id", job_id}}));
   const auto kept = result["points"].size();
@@ -149,7 +135,7 @@ TEST_CASE("a job whose instrument stops answering fails with instrument_timeout 
     d.simulator()->inject_fault(sim::SimFault::stop_answering);
     return 0;
   });
-  const auto end = wait_for_end(*client, job_id);
+  const auto end = wait_for_job_end(*client, job_id);
   CHECK(end["state"] == "failed");
   CHECK(end["error"]["code"] == "instrument_timeout");
   const auto result = expect_ok(client->call("job.result", {{"job_id", job_id}}));

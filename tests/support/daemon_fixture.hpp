@@ -91,4 +91,16 @@ inline std::string error_code_of(const protocol_client::CallResult& r) {
   return "";
 }
 
+/// Polls job.status until the job has ended (the daemon runs instantly on
+/// the simulator, so this takes milliseconds); returns the final status.
+inline nlohmann::json wait_for_job_end(protocol_client::Client& client, std::uint64_t job_id, int max_polls = 4000) {
+  for (int i = 0; i < max_polls; ++i) {
+    auto status = expect_ok(client.call("job.status", {{"job_id", job_id}}));
+    const auto state = status["state"].get<std::string>();
+    if (state != "queued" && state != "running") return status;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  throw std::runtime_error("job " + std::to_string(job_id) + " did not end");
+}
+
 }  // namespace tachy::testing

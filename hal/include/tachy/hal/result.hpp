@@ -12,11 +12,13 @@ namespace tachy::hal {
 /// The value of operations that return nothing but success.
 struct Done {};
 
-template <typename T>
+/// `E` is hal::Error for HAL operations; other layers (the GeoCOM codec's
+/// decode errors) reuse the same shape with their own error type.
+template <typename T, typename E = Error>
 class Result {
  public:
   Result(T value) : state_(std::move(value)) {}      // NOLINT: implicit by design
-  Result(Error error) : state_(std::move(error)) {}  // NOLINT: implicit by design
+  Result(E error) : state_(std::move(error)) {}  // NOLINT: implicit by design
 
   bool ok() const { return std::holds_alternative<T>(state_); }
   explicit operator bool() const { return ok(); }
@@ -29,10 +31,10 @@ class Result {
   const T* operator->() const { return &value(); }
 
   /// Precondition: !ok().
-  const Error& error() const { return std::get<Error>(state_); }
+  const E& error() const { return std::get<E>(state_); }
 
  private:
-  std::variant<T, Error> state_;
+  std::variant<T, E> state_;
 };
 
 }  // namespace tachy::hal

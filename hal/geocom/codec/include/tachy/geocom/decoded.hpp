@@ -9,6 +9,7 @@
 #include <variant>
 
 #include "tachy/hal/error.hpp"
+#include "tachy/hal/result.hpp"
 
 namespace tachy::geocom {
 
@@ -38,27 +39,8 @@ struct DecodeError {
 /// hal::ErrorCode::decode_error carrying the message.
 hal::Error to_hal_error(const DecodeError& error);
 
+/// A decoded value or why the bytes could not be decoded.
 template <typename T>
-class Decoded {
- public:
-  Decoded(T value) : state_(std::move(value)) {}             // NOLINT: implicit by design
-  Decoded(DecodeError error) : state_(std::move(error)) {}   // NOLINT: implicit by design
-
-  bool ok() const { return std::holds_alternative<T>(state_); }
-  explicit operator bool() const { return ok(); }
-
-  /// Precondition: ok().
-  const T& value() const& { return std::get<T>(state_); }
-  T& value() & { return std::get<T>(state_); }
-  T&& value() && { return std::get<T>(std::move(state_)); }
-  const T& operator*() const& { return value(); }
-  const T* operator->() const { return &value(); }
-
-  /// Precondition: !ok().
-  const DecodeError& error() const { return std::get<DecodeError>(state_); }
-
- private:
-  std::variant<T, DecodeError> state_;
-};
+using Decoded = hal::Result<T, DecodeError>;
 
 }  // namespace tachy::geocom
