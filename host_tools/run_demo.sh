@@ -14,7 +14,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 host_tools/setup.sh
 cmake --preset release >/dev/null
-cmake --build --preset release --target tachyd tachyctl >/dev/null
+cmake --build --preset release --target tachyd tachyctl tachy-lab >/dev/null
 
 bin=build/release/bin
 port=${TACHY_PORT:-7870}
@@ -78,4 +78,44 @@ for method in direct nearby support_point support_line support_plane robust_line
 done
 printf '\ndirect aims the beam at the corner itself: its footprint straddles the board and the wall\n'
 printf 'behind (thesis fig. 5.1); the support methods intersect the view ray with a fitted line or plane.\n'
-printf '\nRegistration to the CAD model is the next feature (see the issues).\n'
+
+# Registration to the CAD model without control points (thesis ch. 6). The
+# lab's CAD model (room, window and door recesses; no skirting, no board) goes
+# to the controller as an OBJ file, as a design model would.
+printf '\n== Registration of the station to the lab'"'"'s CAD model (thesis ch. 6)\n'
+cad_file="$journal/lab_cad.obj"
+"$bin/tachy-lab" export-cad --scene lab --out "$cad_file" >/dev/null
+step "Load the CAD model (an OBJ file on the controller)" cad load "$cad_file"
+# The operator aims the telescope roughly at the room's north-east ceiling
+# corner (CAD vertex 6,5,3); without an operator, the aim comes from the
+# simulator's true pose, put 1 degree off in both angles.
+read -r aim_hz aim_v < <(ctl --json call sim.truth | jq -r '
+  .station as $s | ($s.heading_rad) as $h | (6 - $s.position.x) as $rx | (5 - $s.position.y) as $ry
+  | ($rx * ($h | cos) - $ry * ($h | sin)) as $x | ($rx * ($h | sin) + $ry * ($h | cos)) as $y
+  | (3 - $s.position.z) as $z | (45 / (1 | atan)) as $deg
+  | (atan2($x; $y) * $deg) as $hz | (atan2(($x * $x + $y * $y | sqrt); $z) * $deg) as $v
+  | "\((if $hz < 0 then $hz + 360 else $hz end) + 1) \($v - 1)"')
+# The instrument is levelled, so the pose has 4 degrees of freedom (x, y, z,
+# heading; thesis §7.1); --dof 6dof estimates the tilts as well.
+step "Coarse pose: a circle scan around the corner (eqn. 6.2), matched to the CAD vertex" \
+  register corner "$aim_hz" "$aim_v" --vertex 6,5,3 --dof 4dof
+step "Fine pose: 30 CAD-guided samples measured in TSP order, point-to-plane ICP" \
+  register refine --samples 30 --dof 4dof
+printf '\n== The registered pose against the simulator'"'"'s true pose\n'
+ctl --json station get >"$journal/station.json"
+ctl --json call sim.truth >"$journal/truth.json"
+jq -r -n --slurpfile est "$journal/station.json" --slurpfile truth "$journal/truth.json" '
+  ($est[0].pose) as $e | ($truth[0].station.pose) as $t
+  | ([range(3)] | map(($e.position[.] - $t.position[.]) | . * .) | add | sqrt) as $et
+  | ([range(3)] | map(. as $i | [range(3)] | map($t.rotation[.][$i] * $e.rotation[.][$i]) | add) | add) as $trace
+  | ((($trace - 1) / 2) | if . > 1 then 1 elif . < -1 then -1 else . end | acos) as $er
+  | ($est[0].origin.uncertainty.position_sigma_m) as $s
+  | "estimated  x \($e.position[0] | . * 1e4 | round / 1e4) m  y \($e.position[1] | . * 1e4 | round / 1e4) m  z \($e.position[2] | . * 1e4 | round / 1e4) m  heading \($e.heading_rad | . * 1e6 | round / 1e6) rad",
+    "true       x \($t.position[0]) m  y \($t.position[1]) m  z \($t.position[2]) m  heading \($t.heading_rad | . * 1e6 | round / 1e6) rad",
+    "error      e_t \($et * 1e5 | round / 100) mm   e_r \($er * 1e7 | round / 10) µrad  (eqn. 6.12)",
+    "stated 1σ  x \($s[0] * 1e5 | round / 100) mm  y \($s[1] * 1e5 | round / 100) mm  z \($s[2] * 1e5 | round / 100) mm  heading \($est[0].origin.uncertainty.heading_sigma_rad * 1e7 | round / 10) µrad"'
+ctl --json job list | jq -r '
+  ([.jobs[] | select(.kind == "register.corner" and .state == "done")] | last | .instrument_time_s) as $c
+  | ([.jobs[] | select(.kind == "register.refine" and .state == "done")] | last | .instrument_time_s) as $r
+  | "instrument time  corner scan \($c * 10 | round / 10) s + refinement \($r * 10 | round / 10) s = \(($c + $r) * 10 | round / 10) s"'
+step "A shot now carries CAD coordinates as well as instrument coordinates" measure

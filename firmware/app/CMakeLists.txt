@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
 # The shell: io_context, HAL wiring, TCP server, journal files, main().
-tachy_library(app UNITY DEPS tachy::core tachy::sim_hal tachy::geocom tachy::protocol tachy::fmt
+tachy_library(app UNITY DEPS tachy::core tachy::mesh_io tachy::sim_hal tachy::geocom tachy::protocol tachy::fmt
               Boost::headers CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 add_executable(tachyd tachyd_main.cpp)

@@ -175,16 +175,16 @@ TestOutcome run_test(const Options& opt, std::size_t set_init, AsBuilt variant, 
     std::optional<core::CornerRegistration> registered;
     for (std::size_t attempt = 0; attempt < std::min(kCornerAttempts, ceiling.size()) && !registered; ++attempt) {
       const Vector3d corner = ceiling[attempt];
-      core::CornerProcedureOptions co;
+      core::CornerRegistrationOptions co;
       co.dof = dof;
       co.radius_rad = std::clamp(kCornerFootprint_m / (corner - station).norm(), 0.02, 0.15);
       auto created =
-          core::CornerProcedure::create(cad, core::CornerByVertex{corner}, core::direction_to(T_true, corner), co);
+          core::CornerRegistrationProcedure::create(cad, core::CornerByVertex{corner}, core::direction_to(T_true, corner), co);
       if (auto* e = std::get_if<core::RegistrationError>(&created)) {
         out.failure = e->code;
         return out;
       }
-      auto& procedure = std::get<core::CornerProcedure>(created);
+      auto& procedure = std::get<core::CornerRegistrationProcedure>(created);
       while (auto d = procedure.next()) {
         pointing = *d;
         procedure.record(shoot(inst, io, *d));

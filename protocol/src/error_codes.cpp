@@ -29,6 +29,8 @@ constexpr std::array kAppErrors{
     AppErrorInfo{AppError::not_ready, "not_ready", "a prerequisite is missing (e.g. no CAD model loaded)"},
     AppErrorInfo{AppError::journal_error, "journal_error",
                  "the measurement could not be written to the journal, so it is not reported"},
+    AppErrorInfo{AppError::bad_file, "bad_file",
+                 "a file (a CAD mesh) could not be read or parsed; the message names where"},
 };
 
 }  // namespace

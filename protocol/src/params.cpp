@@ -335,4 +335,10 @@ std::optional<RpcFailure> ParamReader::finish() {
   return RpcFailure::rpc(RpcError::invalid_params, std::move(message), json{{"errors", std::move(errors)}});
 }
 
+RpcFailure invalid_param(std::string_view field, std::string_view reason) {
+  const std::string path = fmt::format("params.{}", field);
+  return RpcFailure::rpc(RpcError::invalid_params, fmt::format("{}: {}", path, reason),
+                         json{{"errors", json::array({json{{"field", path}, {"reason", reason}}})}});
+}
+
 }  // namespace tachy::protocol

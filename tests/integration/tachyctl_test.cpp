@@ -5,12 +5,15 @@
 
 #include <atomic>
 #include <cmath>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "daemon_fixture.hpp"
+#include "tachy/mesh_io/obj_writer.hpp"
+#include "tachy/sim/scene_library.hpp"
 #include "tachyctl/cli.hpp"
 
 using namespace tachy;
@@ -259,3 +262,56 @@ TEST_CASE("tachyctl corner measures the lab board corner and prints it") {
   const auto unknown = tachyctl_run(daemon, {"--unit", "rad", "corner", "best", "0.062419", "1.524047"});
   CHECK(unknown.code == 1);
 }
+
+TEST_CASE("tachyctl cad upload, register corner and refine, station get, set and clear") {
+  DaemonFixture daemon;
+  auto scene = sim::make_builtin_scene("lab");
+  REQUIRE(std::holds_alternative<sim::Scene>(scene));
+  std::filesystem::create_directories(daemon.journal_dir());
+  const auto obj = daemon.journal_dir() / "lab_cad.obj";
+  std::ofstream(obj) << mesh_io::write_obj(*std::get<sim::Scene>(scene).cad_mesh);
+
+  // The OBJ is about 4 KiB, one chunk; the chunking itself is covered by registration_test.
+  const auto uploaded = tachyctl_run(daemon, {"cad", "upload", obj.string()});
+  REQUIRE(uploaded.code == 0);
+  CHECK(uploaded.out.find("140 triangles") != std::string::npos);
+  const auto info = json_of(tachyctl_run(daemon, {"--json", "cad", "info", "--polygons", "2"}));
+  CHECK(info["polygons"].size() == 2);
+
+  CHECK(tachyctl_run(daemon, {"station", "get"}).out.find("not registered") != std::string::npos);
+  // The north-east ceiling corner (6, 5, 3) from the default station (0.5, 2.2, 1.5), heading 90°.
+  const auto coarse = tachyctl_run(daemon, {"register", "corner", "333", "76", "--vertex", "6,5,3", "--dof", "4dof"});
+  REQUIRE(coarse.code == 0);
+  CHECK(coarse.out.find("3 planes") != std::string::npos);
+  const auto fine = json_of(tachyctl_run(daemon, {"--json", "register", "refine", "--samples", "20", "--dof", "4dof"}));
+  REQUIRE(fine["state"] == "done");
+  CHECK(fine["pose"]["position"][0].get<double>() == doctest::Approx(0.5).epsilon(0.01));
+  CHECK(fine["pose"]["position"][1].get<double>() == doctest::Approx(2.2).epsilon(0.003));
+  CHECK(fine["samples"].size() == 20);
+
+  const auto station = tachyctl_run(daemon, {"station", "get"});
+  CHECK(station.out.find("from register.refine") != std::string::npos);
+  CHECK(station.out.find("1σ") != std::string::npos);
+  const auto set = json_of(tachyctl_run(daemon, {"--json", "station", "set", "--position", "1,2,3", "--heading", "90"}));
+  CHECK(set["pose"]["heading_rad"].get<double>() == doctest::Approx(kPi / 2));
+  CHECK(tachyctl_run(daemon, {"station", "set", "--position", "1,2"}).code == 2);
+  CHECK(tachyctl_run(daemon, {"station", "clear"}).code == 0);
+  // Neither a vertex, a point near it nor faces: a usage error before anything is sent.
+  CHECK(tachyctl_run(daemon, {"register", "corner", "333", "76"}).code == 2);
+}
+
+TEST_CASE("tachyctl calibrate runs calibrate.dh and saves the refined model as a profile") {
+  DaemonFixture daemon;
+  std::filesystem::create_directories(daemon.journal_dir());
+  const auto saved = daemon.journal_dir() / "refined.json";
+  const auto run = tachyctl_run(daemon, {"calibrate", "--samples-per-joint", "6", "--save", saved.string()});
+  REQUIRE(run.code == 0);
+  CHECK(run.out.find("refined") != std::string::npos);
+  CHECK(run.out.find("rank") != std::string::npos);
+  std::ifstream in(saved);
+  const auto profile = nlohmann::json::parse(in);
+  CHECK(profile["base"] == "ms60-like");
+  CHECK(profile["kinematics"]["model"] == "dh");
+  CHECK(tachyctl_run(daemon, {"calibrate", "--samples-per-joint", "2"}).code == 1);
+}
+

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tachy/app/controller.hpp"
+#include "tachy/app/utc_time.hpp"
 
-#include <fmt/chrono.h>
 #include <fmt/core.h>
 
 #include <algorithm>
@@ -25,14 +25,6 @@ using protocol::Outcome;
 using protocol::RpcFailure;
 
 namespace {
-
-/// "YYYY-MM-DDTHH:MM:SS.mmmZ" (fmt 9 prints time points to the second only).
-std::string utc_now_iso8601() {
-  const auto now = std::chrono::time_point_cast<std::chrono::milliseconds>(std::chrono::system_clock::now());
-  const auto seconds = std::chrono::time_point_cast<std::chrono::seconds>(now);
-  const auto millis = (now - seconds).count();
-  return fmt::format("{:%Y-%m-%dT%H:%M:%S}.{:03d}Z", seconds, millis);
-}
 
 double seconds(std::chrono::duration<double> d) { return d.count(); }
 

@@ -204,6 +204,7 @@ std::variant<std::unique_ptr<Daemon>, std::string> Daemon::create(asio::io_conte
   register_sim_methods(methods, *daemon->services_);
   register_calibrate_methods(methods, *daemon->services_);
   register_corner_methods(methods, *daemon->services_);
+  register_registration_methods(methods, *daemon->services_);
   return daemon;
 }
 

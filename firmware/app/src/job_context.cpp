@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tachy/app/job_context.hpp"
 
+#include <fmt/core.h>
+
 #include "tachy/app/controller.hpp"
 #include "tachy/app/instrument_calls.hpp"
 #include "tachy/app/rpc_errors.hpp"
@@ -10,12 +12,18 @@ namespace tachy::app {
 
 namespace asio = boost::asio;
 
+JobError job_error_from(const hal::Error& error, std::string_view what) {
+  return JobError{std::string(protocol::info(app_error_from(error.code)).code), fmt::format("{}: {}", what, error.message)};
+}
+
 JobContext::JobContext(Controller& controller, core::JobId id, std::shared_ptr<bool> controller_alive)
     : controller_(controller), id_(id), alive_(std::move(controller_alive)), started_s_(controller.instrument_now_s()) {}
 
 double JobContext::instrument_time_s() const { return *alive_ ? controller_.instrument_now_s() - started_s_ : 0.0; }
 
 const hal::ServoModel& JobContext::servo() const { return controller_.servo(); }
+
+std::optional<core::Direction> JobContext::last_pointing() const { return controller_.last_pointing(); }
 
 std::optional<Eigen::Isometry3d> JobContext::station_pose() const { return controller_.station_pose(); }
 

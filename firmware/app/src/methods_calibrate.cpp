@@ -34,10 +34,6 @@ namespace calibrate_detail {
 
 namespace asio = boost::asio;
 
-JobError hal_failure(const hal::Error& error, std::string_view what) {
-  return JobError{std::string(protocol::info(app_error_from(error.code)).code), fmt::format("{}: {}", what, error.message)};
-}
-
 geometry::CameraModel to_camera_model(const hal::CameraIntrinsics& k) {
   return geometry::CameraModel(geometry::CameraIntrinsics{k.fx_px, k.fy_px, k.cx_px, k.cy_px, k.width_px, k.height_px});
 }
@@ -62,7 +58,7 @@ JobBody calibration_body(core::CalibrationPlanOptions options, sim::SimInstrumen
   return [options, simulator](JobContext& job) -> asio::awaitable<JobOutcome> {
     auto info = co_await job.info();
     if (job.ended()) co_return *job.ended();
-    if (!info) co_return hal_failure(info.error(), "instrument info");
+    if (!info) co_return job_error_from(info.error(), "instrument info");
     std::optional<geometry::CameraModel> camera;
     try {
       if (simulator != nullptr && simulator->profile().camera.enabled) {
@@ -81,7 +77,7 @@ JobBody calibration_body(core::CalibrationPlanOptions options, sim::SimInstrumen
       auto moved = co_await job.move(core::Direction{request->command.phi_rad, request->command.theta_rad});
       if (job.ended()) co_return *job.ended();
       if (!moved) {
-        co_return hal_failure(moved.error(), fmt::format("move to sample {} (hz {:.6f}, v {:.6f})",
+        co_return job_error_from(moved.error(), fmt::format("move to sample {} (hz {:.6f}, v {:.6f})",
                                                          procedure.recorded(), request->command.phi_rad,
                                                          request->command.theta_rad));
       }

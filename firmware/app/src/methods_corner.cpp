@@ -38,7 +38,6 @@ using geometry::kPi;
 using geometry::kTwoPi;
 using protocol::Outcome;
 using protocol::ParamReader;
-using protocol::RpcError;
 using protocol::RpcFailure;
 
 constexpr std::array<std::string_view, 7> kMethods{"direct",       "nearby",      "support_point", "support_line",
@@ -53,11 +52,6 @@ struct CornerRequestParams {
   std::optional<core::Direction> aim;       ///< where to point before capturing (pixel targets)
   hal::EdmMode mode = hal::EdmMode::standard;
 };
-
-JobError hal_failure(const hal::Error& error, std::string_view what) {
-  return JobError{std::string(protocol::info(app_error_from(error.code)).code),
-                  fmt::format("{}: {}", what, error.message)};
-}
 
 /// The profile the uncertainty and the beam footprint come from.
 sim::InstrumentProfile uncertainty_profile(const sim::SimInstrument* simulator) {
@@ -112,11 +106,11 @@ JobBody corner_body(CornerRequestParams request, sim::SimInstrument* simulator) 
       if (request.aim) {
         auto moved = co_await job.move(*request.aim);
         if (job.ended()) co_return *job.ended();
-        if (!moved) co_return hal_failure(moved.error(), "move to the image pointing");
+        if (!moved) co_return job_error_from(moved.error(), "move to the image pointing");
       }
       auto image = co_await job.capture();
       if (job.ended()) co_return *job.ended();
-      if (!image) co_return hal_failure(image.error(), "camera capture for the pixel target");
+      if (!image) co_return job_error_from(image.error(), "camera capture for the pixel target");
       const auto& k = image.value().intrinsics;
       std::optional<geometry::CameraModel> camera;
       try {
@@ -158,7 +152,7 @@ JobBody corner_body(CornerRequestParams request, sim::SimInstrument* simulator) 
                                           {"message", recorded.error().message}}}});
           procedure.feed(std::nullopt);
         } else {
-          co_return hal_failure(recorded.error(), fmt::format("{} shot", core::to_string(shot->role)));
+          co_return job_error_from(recorded.error(), fmt::format("{} shot", core::to_string(shot->role)));
         }
         job.progress(procedure.shots().size(), procedure.expected_shots());
         continue;
@@ -169,11 +163,6 @@ JobBody corner_body(CornerRequestParams request, sim::SimInstrument* simulator) 
       co_return out;
     }
   };
-}
-
-RpcFailure invalid_params(const std::string& field, const std::string& message) {
-  return RpcFailure::rpc(RpcError::invalid_params, "params." + field + ": " + message,
-                         {{"errors", {{{"field", "params." + field}, {"reason", message}}}}});
 }
 
 }  // namespace corner_detail
@@ -225,16 +214,16 @@ void register_corner_methods(MethodTable& methods, Services& services) {
           if (o.method == core::CornerMethod::support_line) o.method = core::CornerMethod::robust_line;
           else if (o.method == core::CornerMethod::support_plane) o.method = core::CornerMethod::robust_plane;
           else if (!core::is_robust_method(o.method))
-            co_return invalid_params("robust", "robust variants exist for support_line and support_plane only");
+            co_return protocol::invalid_param("robust", "robust variants exist for support_line and support_plane only");
         }
         if (pixel) {
           request.pixel = Eigen::Vector2d((*pixel)[0], (*pixel)[1]);
           if (hz.has_value() != v.has_value())
-            co_return invalid_params("target", "give both hz and v (where to capture the image) or neither");
+            co_return protocol::invalid_param("target", "give both hz and v (where to capture the image) or neither");
           if (hz) request.aim = core::Direction{geometry::wrap_two_pi(*hz), *v};
           o.target = {0.0, kPi / 2};  // placeholder for validation; the pixel decides
         } else {
-          if (!hz || !v) co_return invalid_params("target", "give {hz, v} or {pixel: [u, v]}");
+          if (!hz || !v) co_return protocol::invalid_param("target", "give {hz, v} or {pixel: [u, v]}");
           o.target = {geometry::wrap_two_pi(*hz), *v};
         }
         if (face) o.face = core::corner_face_from_string(*face);
@@ -246,7 +235,7 @@ void register_corner_methods(MethodTable& methods, Services& services) {
         apply_profile(o, uncertainty_profile(simulator), request.mode);
         auto check = core::CornerProcedure::create(o);
         if (auto* f = std::get_if<core::CornerFailure>(&check)) {
-          co_return invalid_params(f->data.value("field", std::string("options")), f->message);
+          co_return protocol::invalid_param(f->data.value("field", std::string("options")), f->message);
         }
         const std::size_t total = std::get<core::CornerProcedure>(check).expected_shots();
         co_return controller.submit_job("corner.measure", params, total, corner_body(std::move(request), simulator));

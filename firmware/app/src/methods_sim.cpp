@@ -6,7 +6,9 @@
 
 #include "tachy/app/methods.hpp"
 #include "tachy/app/session.hpp"
+#include "tachy/core/registration_types.hpp"
 #include "tachy/protocol/params.hpp"
+#include "tachy/sim/scene.hpp"
 #include "tachy/sim/sim_instrument.hpp"
 
 namespace tachy::app {
@@ -53,7 +55,9 @@ void register_sim_methods(MethodTable& methods, Services& services) {
                      {{"position", xyz(station.position_world)},
                       {"heading_rad", station.heading_rad},
                       {"tilt_x_rad", station.tilt_x_rad},
-                      {"tilt_y_rad", station.tilt_y_rad}}},
+                      {"tilt_y_rad", station.tilt_y_rad},
+                      // The true T_world_instrument in the form registration reports its estimate.
+                      {"pose", core::pose_json(sim::world_from_instrument(station))}}},
                     {"pointing", {{"hz", pointing.hz_rad}, {"v", pointing.v_rad}}},
                     {"laser_on", simulator.laser_on()},
                     {"corners", std::move(corners)},

@@ -22,10 +22,10 @@ nlohmann::json frame_json(const CornerFrame& f) {
 
 }  // namespace
 
-RegistrationResult<CornerProcedure> CornerProcedure::create(std::shared_ptr<const CadModel> cad,
+RegistrationResult<CornerRegistrationProcedure> CornerRegistrationProcedure::create(std::shared_ptr<const CadModel> cad,
                                                             const CadCornerSelection& selection,
                                                             const Direction& centre,
-                                                            const CornerProcedureOptions& options) {
+                                                            const CornerRegistrationOptions& options) {
   if (!cad) return RegistrationError{"no_cad_model", "no CAD model is loaded (cad.load or cad.upload first)"};
   if (options.points < 9 || options.points > 1000) {
     return RegistrationError{"invalid_params",
@@ -37,7 +37,7 @@ RegistrationResult<CornerProcedure> CornerProcedure::create(std::shared_ptr<cons
   }
   auto corner = select_cad_corner(*cad, selection, options.cad_corner);
   if (auto* e = std::get_if<RegistrationError>(&corner)) return std::move(*e);
-  CornerProcedure p;
+  CornerRegistrationProcedure p;
   p.cad_ = std::move(cad);
   p.cad_corner_ = std::get<CadCorner>(corner);
   p.options_ = options;
@@ -46,16 +46,16 @@ RegistrationResult<CornerProcedure> CornerProcedure::create(std::shared_ptr<cons
   return p;
 }
 
-std::optional<Direction> CornerProcedure::next() const {
+std::optional<Direction> CornerRegistrationProcedure::next() const {
   if (shots_.size() >= path_.size()) return std::nullopt;
   return path_[shots_.size()];
 }
 
-void CornerProcedure::record(const std::optional<MeasuredPoint>& shot) {
+void CornerRegistrationProcedure::record(const std::optional<MeasuredPoint>& shot) {
   if (shots_.size() < path_.size()) shots_.push_back(shot);
 }
 
-RegistrationResult<CornerRegistration> CornerProcedure::finish() const {
+RegistrationResult<CornerRegistration> CornerRegistrationProcedure::finish() const {
   std::vector<Eigen::Vector3d> points;
   for (const auto& s : shots_) {
     if (s) points.push_back(s->p_instrument);

@@ -23,9 +23,9 @@ TEST_CASE("corner then refinement registers a noisy instrument to the millimetre
     regtest::RayInstrument inst(mesh, T, 0.75e-3, 5.0 * kArcsec, seed);
     const Vector3d corner(0.0, 5.5, 2.9);
     const auto centre = direction_to(T, corner);
-    auto corner_proc = CornerProcedure::create(cad, CornerByVertex{corner}, centre);
-    REQUIRE(std::holds_alternative<CornerProcedure>(corner_proc));
-    auto& cp = std::get<CornerProcedure>(corner_proc);
+    auto corner_proc = CornerRegistrationProcedure::create(cad, CornerByVertex{corner}, centre);
+    REQUIRE(std::holds_alternative<CornerRegistrationProcedure>(corner_proc));
+    auto& cp = std::get<CornerRegistrationProcedure>(corner_proc);
     CHECK(cp.total_steps() == kDefaultCornerScanPoints);
     while (auto d = cp.next()) cp.record(inst.shoot(*d));
     auto coarse = cp.finish();
@@ -68,11 +68,11 @@ TEST_CASE("a missed refinement sample is replaced by another on the same polygon
 }
 
 TEST_CASE("a corner procedure without a CAD model or with a bad path is refused before measuring") {
-  auto none = CornerProcedure::create(nullptr, CornerByVertex{{0, 0, 0}}, Direction{0, 1.5});
+  auto none = CornerRegistrationProcedure::create(nullptr, CornerByVertex{{0, 0, 0}}, Direction{0, 1.5});
   CHECK(std::get<RegistrationError>(none).code == "no_cad_model");
   const auto cad = std::get<std::shared_ptr<const CadModel>>(CadModel::build(regtest::box_room({6, 5, 3}), "room"));
-  CornerProcedureOptions o;
+  CornerRegistrationOptions o;
   o.radius_rad = 2.0;
-  auto bad = CornerProcedure::create(cad, CornerByVertex{{0, 0, 0}}, Direction{0, 1.5}, o);
+  auto bad = CornerRegistrationProcedure::create(cad, CornerByVertex{{0, 0, 0}}, Direction{0, 1.5}, o);
   CHECK(std::get<RegistrationError>(bad).code == "invalid_params");
 }

@@ -38,6 +38,7 @@ enum class AppError : int {
   not_found = -32020,
   not_ready = -32021,
   journal_error = -32022,
+  bad_file = -32023,
 };
 
 struct AppErrorInfo {

@@ -119,4 +119,10 @@ class ParamReader {
   std::size_t scope_ = 0;  ///< index of this reader's object in state_
 };
 
+/// The invalid-params failure for a check made after finish() (a rule
+/// between fields, or a value only the method can judge), in the same shape:
+/// message "params.<field>: <reason>", data.errors [{field, reason}].
+/// `field` is relative to params ("target.pixel").
+[[nodiscard]] RpcFailure invalid_param(std::string_view field, std::string_view reason);
+
 }  // namespace tachy::protocol

@@ -43,6 +43,10 @@ struct JobError {
 /// The job's result, or why it failed.
 using JobOutcome = std::variant<nlohmann::json, JobError>;
 
+/// A failed instrument step as the job's error: the protocol's stable code
+/// for the HAL error and "<what>: <the instrument's message>".
+JobError job_error_from(const hal::Error& error, std::string_view what);
+
 /// A shot as the instrument gave it, and as it was journalled and published.
 struct RecordedShot {
   hal::Measurement raw;
@@ -77,6 +81,8 @@ class JobContext {
   /// Instrument time since the job started.
   double instrument_time_s() const;
   const hal::ServoModel& servo() const;
+  /// The last known pointing (latest reading, move or shot), if any.
+  std::optional<core::Direction> last_pointing() const;
   /// T_cad_instrument once the station is registered.
   std::optional<Eigen::Isometry3d> station_pose() const;
   /// Applies a registration result: later measurements also carry CAD coordinates.

@@ -35,5 +35,7 @@ void register_journal_methods(MethodTable& methods, Services& services);
 void register_sim_methods(MethodTable& methods, Services& services);
 void register_calibrate_methods(MethodTable& methods, Services& services);
 void register_corner_methods(MethodTable& methods, Services& services);
+/// cad.*, register.* and station.* (they share the CAD model and the station's provenance).
+void register_registration_methods(MethodTable& methods, Services& services);
 
 }  // namespace tachy::app

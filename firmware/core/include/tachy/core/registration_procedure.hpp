@@ -27,7 +27,7 @@ inline constexpr std::size_t kDefaultCornerScanPoints = 40;
 /// Default scan radius: about 0.3 m at 5 m.
 inline constexpr double kDefaultCornerScanRadius_rad = 0.06;
 
-struct CornerProcedureOptions {
+struct CornerRegistrationOptions {
   std::size_t points = kDefaultCornerScanPoints;  ///< N_s of eqn. 6.2, 9 … 1000
   double radius_rad = kDefaultCornerScanRadius_rad;
   PoseDof dof = PoseDof::k6;
@@ -47,14 +47,14 @@ struct CornerRegistration {
 };
 
 /// Circle scan around a corner (eqn. 6.2), then §6.1.3 and the frame match.
-class CornerProcedure {
+class CornerRegistrationProcedure {
  public:
   /// Resolves the CAD corner first, so a bad selection fails before the
   /// instrument moves. Errors: those of select_cad_corner and
   /// circle_scan_path (invalid_params).
-  static RegistrationResult<CornerProcedure> create(std::shared_ptr<const CadModel> cad,
+  static RegistrationResult<CornerRegistrationProcedure> create(std::shared_ptr<const CadModel> cad,
                                                     const CadCornerSelection& selection, const Direction& centre,
-                                                    const CornerProcedureOptions& options = {});
+                                                    const CornerRegistrationOptions& options = {});
 
   const std::vector<Direction>& path() const { return path_; }
   std::size_t total_steps() const { return path_.size(); }
@@ -68,10 +68,10 @@ class CornerProcedure {
   const CadCorner& cad_corner() const { return cad_corner_; }
 
  private:
-  CornerProcedure() = default;
+  CornerRegistrationProcedure() = default;
   std::shared_ptr<const CadModel> cad_;
   CadCorner cad_corner_;
-  CornerProcedureOptions options_;
+  CornerRegistrationOptions options_;
   std::vector<Direction> path_;
   Direction centre_;
   std::vector<std::optional<MeasuredPoint>> shots_;

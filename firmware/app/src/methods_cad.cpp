@@ -1,0 +1,236 @@
+// SPDX-License-Identifier: Apache-2.0
+// cad.*: the CAD model the station registers against (thesis ch. 6). A model
+// comes from a file on the controller (cad.load) or from the client in
+// base64 chunks (cad.upload); either way it is parsed, merged into coplanar
+// polygons and given a BVH on a worker thread, so the io_context keeps
+// answering while a large model builds. Replacing the model clears the
+// station pose: a pose in the old model's frame would put wrong CAD
+// coordinates on every later measurement.
+#include <boost/asio/co_spawn.hpp>
+#include <boost/asio/use_awaitable.hpp>
+#include <fmt/core.h>
+
+#include <array>
+#include <filesystem>
+#include <system_error>
+
+#include "tachy/app/registration_state.hpp"
+#include "tachy/app/session.hpp"
+#include "tachy/app/utc_time.hpp"
+#include "tachy/protocol/base64.hpp"
+#include "tachy/protocol/params.hpp"
+
+namespace tachy::app {
+
+namespace cad_detail {
+
+namespace asio = boost::asio;
+using protocol::AppError;
+using protocol::Outcome;
+using protocol::ParamReader;
+using protocol::invalid_param;
+using protocol::RpcFailure;
+
+constexpr std::array<std::string_view, 3> kFormats{"obj", "stl", "ply"};
+constexpr std::array<std::string_view, 2> kUpAxes{"z", "y"};
+/// Polygons listed by cad.info unless asked otherwise.
+constexpr std::int64_t kDefaultListedPolygons = 50;
+
+/// The parser's bounds follow the registration's own triangle limit, so an
+/// oversized model is refused while parsing, before the merge allocates.
+mesh_io::ParseLimits cad_parse_limits() {
+  mesh_io::ParseLimits limits;
+  limits.max_triangles = core::kMaxCadTriangles;
+  limits.max_vertices = 3 * core::kMaxCadTriangles;
+  return limits;
+}
+
+mesh_io::ImportOptions read_import_options(ParamReader& p) {
+  mesh_io::ImportOptions import;
+  if (auto scale = p.optional_number_in("unit_scale", 1e-6, 1e3)) import.unit_scale = *scale;
+  if (auto up = p.optional_enumeration("up_axis", kUpAxes)) import.up_axis = *mesh_io::up_axis_from_string(*up);
+  return import;
+}
+
+nlohmann::json import_json(const mesh_io::ImportOptions& import) {
+  return {{"unit_scale", import.unit_scale}, {"up_axis", import.up_axis == mesh_io::UpAxis::y ? "y" : "z"}};
+}
+
+std::string format_name(mesh_io::MeshFormat format) {
+  switch (format) {
+    case mesh_io::MeshFormat::obj: return "obj";
+    case mesh_io::MeshFormat::stl: return "stl";
+    case mesh_io::MeshFormat::ply: return "ply";
+  }
+  return "obj";
+}
+
+using BuiltModel = std::variant<std::shared_ptr<const core::CadModel>, RpcFailure>;
+
+/// Parse result → CAD model (runs on the worker thread: pure code only).
+BuiltModel build_model(mesh_io::ParseResult parsed, const std::string& source) {
+  if (auto* error = std::get_if<mesh_io::ParseError>(&parsed)) return RpcFailure::app(AppError::bad_file, error->message);
+  auto built = core::CadModel::build(std::move(std::get<mesh_io::ParsedMesh>(parsed).mesh), source);
+  if (auto* error = std::get_if<core::RegistrationError>(&built)) {
+    return RpcFailure::app(AppError::bad_file, fmt::format("{}: {}", source, error->message), error->data);
+  }
+  return std::get<std::shared_ptr<const core::CadModel>>(std::move(built));
+}
+
+/// Runs `work` on the worker thread; the awaiting coroutine resumes on its
+/// own executor (the io_context) with the result. Not a coroutine itself, so
+/// no frame of it holds the lambda's type.
+asio::awaitable<BuiltModel> build_on_worker(RegistrationState& state, std::function<BuiltModel()> work) {
+  return asio::co_spawn(
+      state.cad_worker, [work = std::move(work)]() -> asio::awaitable<BuiltModel> { co_return work(); },
+      asio::use_awaitable);
+}
+
+/// Makes `model` the current one; answers what cad.load / cad.upload return.
+nlohmann::json install(RegistrationState& state, Controller& controller, std::shared_ptr<const core::CadModel> model,
+                       nlohmann::json origin) {
+  origin["loaded_utc"] = utc_now_iso8601();
+  const bool had_station = controller.station_pose().has_value();
+  state.cad = std::move(model);
+  state.cad_origin = std::move(origin);
+  ++state.cad_generation;
+  controller.set_station_pose(std::nullopt);
+  state.station_origin = nullptr;
+  nlohmann::json out = state.cad->info_json(0);
+  out.erase("polygons");  // cad.info lists them
+  out.erase("polygons_listed");
+  out["origin"] = state.cad_origin;
+  out["station_cleared"] = had_station;
+  return out;
+}
+
+}  // namespace cad_detail
+
+void register_cad_methods(MethodTable& methods, Services& services, std::shared_ptr<RegistrationState> state) {
+  using namespace cad_detail;
+  Controller& controller = services.controller;
+
+  methods.add({"cad.load",
+               "load the CAD model from a mesh file on the controller {path, format?: obj|stl|ply, unit_scale?, "
+               "up_axis?: z|y} -> model summary; clears the station pose",
+               true},
+              [state, &controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+                ParamReader p{params};
+                const std::string path = p.string("path");
+                const auto format_name_given = p.optional_enumeration("format", kFormats);
+                const mesh_io::ImportOptions import = read_import_options(p);
+                if (auto failure = p.finish()) co_return *failure;
+                if (path.empty()) co_return invalid_param("path", "must not be empty");
+                std::error_code ec;
+                if (!std::filesystem::is_regular_file(path, ec)) {
+                  co_return RpcFailure::app(AppError::not_found,
+                                            fmt::format("no readable file at '{}' on the controller", path));
+                }
+                std::optional<mesh_io::MeshFormat> format;
+                if (format_name_given) format = mesh_io::mesh_format_from_string(*format_name_given);
+                else format = mesh_io::mesh_format_from_path(path);
+                if (!format) {
+                  co_return invalid_param("format", fmt::format("'{}' has no .obj, .stl or .ply extension: give "
+                                                                "format",
+                                                                path));
+                }
+                // A named function object: g++ 12 destroys a temporary in a
+                // co_await expression twice.
+                std::function<BuiltModel()> work = [path, import, format]() {
+                  return build_model(mesh_io::load_mesh_file(path, import, format, mesh_io::kMaxMeshFileBytes,
+                                                             cad_parse_limits()),
+                                     path);
+                };
+                auto built = co_await build_on_worker(*state, std::move(work));
+                if (auto* failure = std::get_if<RpcFailure>(&built)) co_return *failure;
+                nlohmann::json origin = {{"origin", "file"}, {"path", path}, {"format", format_name(*format)}};
+                origin.update(import_json(import));
+                co_return install(*state, controller, std::get<std::shared_ptr<const core::CadModel>>(std::move(built)),
+                                  std::move(origin));
+              });
+
+  methods.add(
+      {"cad.upload",
+       fmt::format("send the CAD model from the client, base64 in chunks {{format, data_base64, more?, upload_id?, "
+                   "unit_scale?, up_axis?}} (at most {} MiB decoded) -> {{upload_id, received_bytes}} or the "
+                   "model summary; clears the station pose",
+                   kMaxCadUploadBytes >> 20),
+       true},
+      [state, &controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+        ParamReader p{params};
+        const std::string format_text = p.enumeration("format", kFormats);
+        const std::string data = p.string("data_base64");
+        const bool more = p.optional_boolean("more").value_or(false);
+        const auto upload_id = p.optional_integer("upload_id", 1, std::numeric_limits<std::int64_t>::max());
+        const mesh_io::ImportOptions import = read_import_options(p);
+        if (auto failure = p.finish()) co_return *failure;
+        const mesh_io::MeshFormat format = *mesh_io::mesh_format_from_string(format_text);
+
+        std::size_t already = 0;
+        if (upload_id) {
+          if (!state->upload || state->upload->upload_id != static_cast<std::uint64_t>(*upload_id)) {
+            co_return RpcFailure::app(
+                AppError::not_found,
+                fmt::format("no upload {} is in progress (it finished, failed, or a newer cad.upload replaced it)",
+                            *upload_id));
+          }
+          if (state->upload->format != format) {
+            co_return invalid_param("format", fmt::format("upload {} was started as {}", *upload_id,
+                                                          format_name(state->upload->format)));
+          }
+          already = state->upload->bytes.size();
+        }
+        if (already + protocol::base64_decoded_size_bound(data.size()) > kMaxCadUploadBytes + 2) {
+          co_return invalid_param("data_base64",
+                                  fmt::format("the upload would exceed {} MiB; copy the file to the controller and use "
+                                              "cad.load",
+                                              kMaxCadUploadBytes >> 20));
+        }
+        auto decoded = protocol::base64_decode(data);
+        if (auto* error = std::get_if<protocol::Base64Error>(&decoded)) co_return invalid_param("data_base64", error->message);
+        auto& bytes = std::get<std::string>(decoded);
+        if (already + bytes.size() > kMaxCadUploadBytes) {
+          co_return invalid_param("data_base64", fmt::format("the upload would exceed {} MiB", kMaxCadUploadBytes >> 20));
+        }
+
+        if (!upload_id) state->upload = PendingCadUpload{state->next_upload_id++, format, {}};
+        state->upload->bytes += bytes;
+        if (more) {
+          co_return nlohmann::json{{"upload_id", state->upload->upload_id},
+                                   {"received_bytes", state->upload->bytes.size()},
+                                   {"more", true}};
+        }
+        PendingCadUpload upload = std::move(*state->upload);
+        state->upload.reset();
+        const std::string source = fmt::format("upload {} ({})", upload.upload_id, format_name(format));
+        const std::size_t size = upload.bytes.size();
+        std::function<BuiltModel()> work = [bytes = std::move(upload.bytes), format, import, source]() {
+          return build_model(mesh_io::parse_mesh(bytes, format, import, cad_parse_limits()), source);
+        };
+        auto built = co_await build_on_worker(*state, std::move(work));
+        if (auto* failure = std::get_if<RpcFailure>(&built)) co_return *failure;
+        nlohmann::json origin = {{"origin", "upload"}, {"upload_id", upload.upload_id}, {"bytes", size},
+                                 {"format", format_name(format)}};
+        origin.update(import_json(import));
+        co_return install(*state, controller, std::get<std::shared_ptr<const core::CadModel>>(std::move(built)),
+                          std::move(origin));
+      });
+
+  methods.add({"cad.info",
+               "the loaded CAD model: counts, bounds, where it came from, and its polygons {polygons?: how many to "
+               "list, default 50}",
+               false},
+              [state](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+                ParamReader p{params};
+                const auto listed = p.optional_integer("polygons", 0, 100'000).value_or(kDefaultListedPolygons);
+                if (auto failure = p.finish()) co_return *failure;
+                if (!state->cad) {
+                  co_return RpcFailure::app(AppError::not_ready, "no CAD model is loaded: use cad.load or cad.upload");
+                }
+                nlohmann::json out = state->cad->info_json(static_cast<std::size_t>(listed));
+                out["origin"] = state->cad_origin;
+                co_return out;
+              });
+}
+
+}  // namespace tachy::app

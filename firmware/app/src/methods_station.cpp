@@ -1,0 +1,124 @@
+// SPDX-License-Identifier: Apache-2.0
+// station.*: the station pose T_cad_instrument that registration installs,
+// read, given by hand (a pose known from an earlier session, or a levelled
+// station set up over a known point) or cleared. While a pose is set, every
+// measurement and journal record also carries CAD-frame coordinates.
+#include <boost/asio/awaitable.hpp>
+#include <fmt/core.h>
+
+#include <cmath>
+
+#include "tachy/app/registration_state.hpp"
+#include "tachy/app/session.hpp"
+#include "tachy/app/utc_time.hpp"
+#include "tachy/core/registration_types.hpp"
+#include "tachy/geometry/angles.hpp"
+#include "tachy/protocol/params.hpp"
+
+namespace tachy::app {
+
+namespace station_detail {
+
+namespace asio = boost::asio;
+using protocol::invalid_param;
+using protocol::Outcome;
+using protocol::ParamReader;
+using protocol::RpcFailure;
+
+/// A quaternion given by hand must have unit norm to this (one printed with
+/// 9 digits passes; a typo does not).
+constexpr double kRotationTolerance = 1e-6;
+constexpr double kCoordinateLimit_m = 1e7;
+
+nlohmann::json station_json(const Controller& controller, const RegistrationState& state) {
+  nlohmann::json out = {{"registered", controller.station_pose().has_value()}, {"cad_loaded", state.cad != nullptr}};
+  if (const auto& pose = controller.station_pose()) {
+    out["pose"] = core::pose_json(*pose);
+    out["origin"] = state.station_origin;
+  }
+  return out;
+}
+
+bool given(const nlohmann::json& raw, const char* key) { return raw.contains(key) && !raw[key].is_null(); }
+
+/// The orientation: a heading for a levelled station, or a unit quaternion
+/// (as station.get prints it) for any other.
+std::variant<Eigen::Matrix3d, RpcFailure> read_rotation(ParamReader& pose, const nlohmann::json& raw) {
+  const auto heading = pose.optional_number_in("heading_rad", -geometry::kTwoPi, geometry::kTwoPi);
+  std::optional<std::vector<double>> quaternion;
+  // ParamReader has no optional array getter; the raw params say whether it is there.
+  if (given(raw, "quaternion_wxyz")) quaternion = pose.number_array("quaternion_wxyz", 4, 4);
+  if (heading.has_value() == quaternion.has_value()) {
+    return invalid_param("pose", "give exactly one of heading_rad (a levelled station) or quaternion_wxyz");
+  }
+  if (heading) {
+    // Hz = 0 looks along the heading, clockwise from CAD +y (core::heading_rad).
+    return Eigen::Matrix3d(Eigen::AngleAxisd(-*heading, Eigen::Vector3d::UnitZ()));
+  }
+  if (quaternion->size() != 4) return invalid_param("pose.quaternion_wxyz", "expected 4 numbers");
+  const Eigen::Quaterniond q((*quaternion)[0], (*quaternion)[1], (*quaternion)[2], (*quaternion)[3]);
+  if (!(std::abs(q.norm() - 1.0) <= kRotationTolerance)) {
+    return invalid_param("pose.quaternion_wxyz", fmt::format("must be a unit quaternion (its norm is {:.9g})", q.norm()));
+  }
+  // Normalised, so the tolerance above does not leak into every CAD coordinate.
+  return q.normalized().toRotationMatrix();
+}
+
+}  // namespace station_detail
+
+void register_station_methods(MethodTable& methods, Services& services, std::shared_ptr<RegistrationState> state) {
+  using namespace station_detail;
+  Controller& controller = services.controller;
+
+  methods.add({"station.get", "the station pose T_cad_instrument, if registered, and where it came from", false, true,
+               true},
+              [state, &controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+                ParamReader p{params};
+                if (auto failure = p.finish()) co_return *failure;
+                co_return station_json(controller, *state);
+              });
+
+  methods.add({"station.set",
+               "set the station pose by hand {pose: {position: [x, y, z], heading_rad | quaternion_wxyz}}; later "
+               "measurements carry CAD coordinates",
+               true},
+              [state, &controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+                ParamReader p{params};
+                auto pose = p.object("pose");
+                const auto position = pose.number_array("position", 3, 3);
+                const nlohmann::json raw = params.is_object() && params.contains("pose") && params["pose"].is_object()
+                                               ? params["pose"]
+                                               : nlohmann::json::object();
+                auto rotation = read_rotation(pose, raw);
+                if (auto failure = p.finish()) co_return *failure;
+                if (auto* failure = std::get_if<RpcFailure>(&rotation)) co_return *failure;
+                for (double x : position) {
+                  if (!(std::abs(x) <= kCoordinateLimit_m)) {
+                    co_return invalid_param("pose.position", fmt::format("coordinates are limited to ±{:g} m",
+                                                                         kCoordinateLimit_m));
+                  }
+                }
+                Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+                T.linear() = std::get<Eigen::Matrix3d>(rotation);
+                T.translation() = Eigen::Vector3d(position[0], position[1], position[2]);
+                controller.set_station_pose(T);
+                state->station_origin = {{"source", "station.set"},
+                                         {"dof", given(raw, "heading_rad") ? "4dof" : "6dof"},
+                                         {"time_utc", utc_now_iso8601()}};
+                co_return station_json(controller, *state);
+              });
+
+  methods.add({"station.clear", "forget the station pose; measurements carry instrument coordinates only", true},
+              [state, &controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+                ParamReader p{params};
+                if (auto failure = p.finish()) co_return *failure;
+                const bool was = controller.station_pose().has_value();
+                controller.set_station_pose(std::nullopt);
+                state->station_origin = nullptr;
+                nlohmann::json out = station_json(controller, *state);
+                out["was_registered"] = was;
+                co_return out;
+              });
+}
+
+}  // namespace tachy::app
