@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "tachy/core/corner_estimate.hpp"
+#include "tachy/core/corner_flat_part.hpp"
 #include "tachy/geometry/line_fit.hpp"
 #include "tachy/geometry/ransac.hpp"
 #include "tachy/geometry/spherical.hpp"
@@ -318,6 +319,29 @@ std::vector<std::size_t> CornerProcedure::consensus(const std::vector<std::size_
   return out;
 }
 
+std::size_t CornerProcedure::support_shots_before(std::size_t end) const {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < std::min(end, shots_.size()); ++i) n += shots_[i].role == CornerShotRole::support;
+  return n;
+}
+
+std::vector<std::size_t> CornerProcedure::flat_part(const std::vector<std::size_t>& shots) const {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<double> edge_distance, sigma;
+  for (const auto i : shots) {
+    const auto& o = *shots_[i].observation;
+    points.push_back(points_of(std::span(&o, 1)).front());
+    const Eigen::Vector2d x = face_->position_of(shots_[i].aimed);
+    edge_distance.push_back(std::min(x.x(), x.y()));
+    sigma.push_back(options_.sensor.distance_sigma_m(o.distance_m));
+  }
+  std::vector<std::size_t> out;
+  for (const auto k : flat_part_of_face(points, edge_distance, sigma, minimum_supports(options_.method))) {
+    out.push_back(shots[k]);
+  }
+  return out;
+}
+
 void CornerProcedure::finish() {
   const CornerMethod m = options_.method;
   const CornerModel model = corner_model(m);
@@ -340,10 +364,15 @@ void CornerProcedure::finish() {
   if (is_robust_method(m)) {
     std::vector<std::size_t> inliers = consensus(used);
     if (m == CornerMethod::robust_plane) {
-      const auto fraction = [](const std::vector<std::size_t>& in, const std::vector<std::size_t>& of) {
-        return of.empty() ? 0.0 : static_cast<double>(in.size()) / static_cast<double>(of.size());
+      // Share of the support shots aimed before shot `end` that agree. A shot
+      // that found no surface did not agree: seen obliquely, a rounded edge
+      // hides the face next to it, and the few shots left there fit a plane
+      // tilted along the curve all too well.
+      const auto fraction = [this](const std::vector<std::size_t>& in, std::size_t end) {
+        const std::size_t aimed = support_shots_before(end);
+        return aimed == 0 ? 0.0 : static_cast<double>(in.size()) / static_cast<double>(aimed);
       };
-      if (!ring_start_ && options_.support.empty() && fraction(inliers, used) < kSecondScaleBelow) {
+      if (!ring_start_ && options_.support.empty() && fraction(inliers, shots_.size()) < kSecondScaleBelow) {
         // No dominant plane next to the corner: look at twice the radius too.
         ring_start_ = shots_.size();
         queue(robust_plane_ring_points(options_, *face_, support_count_), CornerShotRole::support);
@@ -358,7 +387,7 @@ void CornerProcedure::finish() {
           if (i < *ring_start_) inner.push_back(i);
         }
         const auto inner_inliers = consensus(inner);
-        if (fraction(inner_inliers, inner) > fraction(inliers, used)) {
+        if (fraction(inner_inliers, *ring_start_) > fraction(inliers, shots_.size())) {
           for (const auto i : used) {
             if (i >= *ring_start_) outliers.push_back(i);
           }
@@ -377,6 +406,7 @@ void CornerProcedure::finish() {
                          {{"consensus", inliers.size()}, {"needed", needed}}});
       return;
     }
+    if (m == CornerMethod::robust_plane && face_) inliers = flat_part(inliers);
     for (const auto i : used) {
       if (!std::binary_search(inliers.begin(), inliers.end(), i)) outliers.push_back(i);
     }

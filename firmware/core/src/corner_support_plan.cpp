@@ -6,6 +6,7 @@
 #include <numbers>
 #include <random>
 
+#include "tachy/geometry/angles.hpp"
 #include "tachy/geometry/spherical.hpp"
 
 namespace tachy::core {
@@ -37,6 +38,12 @@ std::array<Direction, 3> probe_directions(const CornerOptions& options) {
 
 Direction FaceModel::at(double x_a_m, double x_b_m) const {
   return offset_direction(target, face, x_a_m / metres_per_rad_a, x_b_m / metres_per_rad_b);
+}
+
+Eigen::Vector2d FaceModel::position_of(const Direction& d) const {
+  const double a_rad = face.hz_side * geometry::angle_difference(d.hz_rad, target.hz_rad) * std::sin(target.v_rad);
+  const double b_rad = face.v_side * (d.v_rad - target.v_rad);
+  return {a_rad * metres_per_rad_a, b_rad * metres_per_rad_b};
 }
 
 std::optional<FaceModel> face_model_from_probes(const CornerOptions& options,

@@ -110,6 +110,51 @@ TEST_CASE("robust line finds the straight part beyond a fillet that fools the pl
   CHECK(robust < 1e-3);
 }
 
+TEST_CASE("robust plane keeps the shallow start of a rounded edge out of its plane (0.25 pi, 30 mm fillet, n2)") {
+  // Thesis Table 5.3's fillet target seen at 0.25 pi with n2 noise: both edges
+  // at the corner are rounded with r = 30 mm (a sphere octant at the corner
+  // itself, as sim_hal's corner_target). The first ~11 mm of the curve lie
+  // within RANSAC's 3 sigma band; taken in, they tilt the plane and the
+  // corner was 6 mm off on average (docs/results.md before this test).
+  World w;
+  w.incidence_rad = std::numbers::pi / 4;
+  w.sigma_d_m = 0.75e-3;
+  const double r = 0.03;
+  w.depth = [r](double u, double v) {
+    const double q = std::min(std::hypot(std::max(r - u, 0.0), std::max(r - v, 0.0)), r);
+    return r - std::sqrt(r * r - q * q);
+  };
+  const int tests = 40;
+  double sum = 0.0, depth_sum = 0.0;
+  int results = 0, kept = 0;
+  for (int k = 1; k <= tests; ++k) {
+    w.rng.seed(static_cast<std::uint64_t>(k));
+    auto o = corner_test::options_for(CornerMethod::robust_plane, w);
+    o.seed = static_cast<std::uint64_t>(k);
+    const auto step = corner_test::run(o, w);
+    if (!std::holds_alternative<core::CornerResult>(step)) continue;
+    ++results;
+    const auto& res = std::get<core::CornerResult>(step);
+    sum += (res.point - w.ip()).norm();
+    for (const auto i : res.support_indices) {
+      const auto& obs = *res.shots[i].observation;
+      const Eigen::Vector3d p = geometry::xyz_from_polar({obs.hz_rad, obs.v_rad, obs.distance_m}) - w.ip();
+      depth_sum += w.depth(p.dot(w.u_axis()), p.dot(w.v_axis()));
+      ++kept;
+    }
+  }
+  CHECK(results == tests);
+  const double mean = sum / std::max(results, 1);
+  const double mean_depth = depth_sum / std::max(kept, 1);
+  INFO("mean error " << mean << " m over " << results << " results; kept points " << mean_depth
+                     << " m deep on average");
+  MESSAGE("mean error " << mean << " m; kept points " << mean_depth << " m deep on average");
+  CHECK(mean < 1e-3);
+  // The points the plane rests on are on the flat part: on average a small
+  // fraction of sigma deep (the curve's first 11 mm average 0.7 mm).
+  CHECK(mean_depth < 0.1e-3);
+}
+
 TEST_CASE("user support directions skip the probes") {
   World w;
   auto o = corner_test::options_for(CornerMethod::support_plane, w);

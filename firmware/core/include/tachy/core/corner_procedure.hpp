@@ -18,7 +18,9 @@
 //    just inside the corner (corner_support_plan.hpp), then
 //  - nearby / support_point: one shot at the nearby point;
 //  - support_line / support_plane: N shots in the ROI, LS fit, planarity check;
-//  - robust_plane: N shots in the neighbourhood, RANSAC + LS refit on inliers;
+//  - robust_plane: N shots in the neighbourhood (and N at twice its radius when
+//    no plane dominates it), RANSAC, the consensus' points on the flat part of
+//    the face (corner_flat_part.hpp), LS refit on those;
 //  - robust_line: a cross profile finds where the face is straight (a fillet
 //    is not), then N shots along the edge there, RANSAC + LS refit.
 #pragma once
@@ -76,6 +78,11 @@ class CornerProcedure {
   std::vector<std::size_t> successful(CornerShotRole role, std::size_t from = 0) const;
   /// The RANSAC consensus among the given shots (shot indices, ascending).
   std::vector<std::size_t> consensus(const std::vector<std::size_t>& shots) const;
+  /// robust_plane: the shots of a consensus on the face's flat part
+  /// (corner_flat_part.hpp), ascending.
+  std::vector<std::size_t> flat_part(const std::vector<std::size_t>& shots) const;
+  /// Support shots aimed (found a target or not) among the first `end` shots.
+  std::size_t support_shots_before(std::size_t end) const;
 
   CornerOptions options_;
   Phase phase_ = Phase::probes;

@@ -51,6 +51,8 @@ struct FaceModel {
   double footprint_radius_m = 0.0; ///< beam footprint at distance_m
 
   Direction at(double x_a_m, double x_b_m) const;
+  /// The inverse of at(): face position (x_a, x_b), metres, of a direction.
+  Eigen::Vector2d position_of(const Direction& d) const;
 };
 
 /// From the three probe readings in probe_directions() order. nullopt when
