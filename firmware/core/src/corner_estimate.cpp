@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "tachy/geometry/line_fit.hpp"
@@ -153,6 +154,23 @@ std::variant<CornerEstimate, CornerFailure> estimate_corner(CornerModel model, c
     }
   }
   return out;
+}
+
+std::variant<Eigen::Vector3d, CornerFailure> support_point_bias(const Direction& target,
+                                                                const CornerObservation& support,
+                                                                std::span<const CornerObservation> probes) {
+  auto at_target = evaluate_corner(CornerModel::plane, target, probes);
+  if (auto* failure = std::get_if<CornerFailure>(&at_target)) return std::move(*failure);
+  auto at_support = evaluate_corner(CornerModel::plane, Direction{support.hz_rad, support.v_rad}, probes);
+  if (auto* failure = std::get_if<CornerFailure>(&at_support)) return std::move(*failure);
+  const Eigen::Vector3d& t = std::get<Eigen::Vector3d>(at_target);
+  const double range_difference_m = std::get<Eigen::Vector3d>(at_support).norm() - t.norm();
+  return Eigen::Vector3d(range_difference_m * t.normalized());
+}
+
+void add_systematic(CornerEstimate& estimate, const Eigen::Vector3d& bias_m) {
+  estimate.covariance += bias_m * bias_m.transpose();
+  estimate.sigma_m = std::sqrt(std::max(0.0, estimate.covariance.trace()));
 }
 
 std::optional<CornerFailure> check_planarity(CornerModel model, std::span<const double> residuals_m,

@@ -422,6 +422,16 @@ void CornerProcedure::finish() {
     return;
   }
   auto& e = std::get<CornerEstimate>(estimate);
+  if (m == CornerMethod::support_point && face_) {
+    // The probes saw the face's incidence, so eqn. 5.2's range difference is
+    // known; the thesis' method leaves it uncorrected, the uncertainty states
+    // it. (With explicit support directions there are no probes, and the
+    // covariance holds the sensor terms only.)
+    std::vector<CornerObservation> probes;
+    for (const auto i : successful(CornerShotRole::probe)) probes.push_back(*shots_[i].observation);
+    const auto bias = support_point_bias(options_.target, readings.front(), probes);
+    if (const auto* b = std::get_if<Eigen::Vector3d>(&bias)) add_systematic(e, *b);
+  }
   if (options_.planarity_check) {
     if (auto refusal = check_planarity(model, e.residuals_m, readings, options_.sensor, options_.planarity_factor)) {
       fail(std::move(*refusal));

@@ -55,6 +55,52 @@ TEST_CASE("the support point of eqn 5.2 carries only the distance uncertainty al
   CHECK(std::abs(est.covariance(2, 2)) < 1e-15);
 }
 
+TEST_CASE("the bias of eqn 5.2 is the support point's own error on an oblique plane") {
+  // A face turned 45 degrees about the vertical through the corner (0, 10, 0)
+  // (thesis fig. 5.4): x + y = 10. Probes and the support shot hit it exactly.
+  const Vector3d corner(0, 10, 0);
+  const auto on_face = [](double hz, double v) {
+    const Vector3d dir = geometry::direction_from_angles(hz, v);
+    return CornerObservation{hz, v, 10.0 / (dir.x() + dir.y())};
+  };
+  // Probes 2 mrad into the face (to smaller Hz, larger V); the support shot 2.5 mm from the corner.
+  const std::vector<CornerObservation> probes{on_face(-2e-3, 1.5728), on_face(-4e-3, 1.5728),
+                                              on_face(-2e-3, 1.5748)};
+  const CornerObservation support = on_face(-1.25e-4, std::numbers::pi / 2 + 1.77e-4);
+  auto bias = core::support_point_bias(kStraightAhead, support, probes);
+  REQUIRE(std::holds_alternative<Vector3d>(bias));
+  const Vector3d b = std::get<Vector3d>(bias);
+
+  auto point = core::evaluate_corner(CornerModel::support_point, kStraightAhead, std::span(&support, 1));
+  REQUIRE(std::holds_alternative<Vector3d>(point));
+  const Vector3d error = std::get<Vector3d>(point) - corner;
+  CHECK((b - error).norm() < 1e-9);
+  // 1.25e-4 rad at 10 m is 1.25 mm across the ray, 1.25 mm deeper on a 45 degree face.
+  CHECK(b.norm() == doctest::Approx(1.25e-3).epsilon(0.01));
+  CHECK(b.normalized().isApprox(Vector3d::UnitY(), 1e-12));  // along the corner's ray
+
+  // Head-on the support shot's range differs only by the sphere-versus-plane term.
+  const auto head_on = [](double hz, double v) {
+    const Vector3d dir = geometry::direction_from_angles(hz, v);
+    return CornerObservation{hz, v, 10.0 / dir.y()};
+  };
+  const std::vector<CornerObservation> flat{head_on(-2e-3, 1.5728), head_on(-4e-3, 1.5728),
+                                            head_on(-2e-3, 1.5748)};
+  auto small = core::support_point_bias(kStraightAhead, head_on(-1.77e-4, std::numbers::pi / 2 + 1.77e-4), flat);
+  REQUIRE(std::holds_alternative<Vector3d>(small));
+  CHECK(std::get<Vector3d>(small).norm() < 1e-6);
+}
+
+TEST_CASE("a systematic term adds b b^T, so sigma is the RMS error with the bias") {
+  core::CornerEstimate e;
+  e.covariance = Eigen::Matrix3d::Identity() * 1e-6;
+  e.sigma_m = std::sqrt(3e-6);
+  core::add_systematic(e, Vector3d(0, 2e-3, 0));
+  CHECK(e.covariance(1, 1) == doctest::Approx(5e-6));
+  CHECK(e.covariance(0, 0) == doctest::Approx(1e-6));
+  CHECK(e.sigma_m == doctest::Approx(std::sqrt(7e-6)));
+}
+
 TEST_CASE("the plane corner is exact on exact readings and its covariance matches a Monte-Carlo run") {
   // A face at 45 degrees through (0, 10, 0), readings spread over 0.3 m.
   const Vector3d ip(0, 10, 0);

@@ -43,8 +43,11 @@ TEST_CASE("at 0.25 pi the support point keeps the systematic error the thesis re
   World w;
   w.incidence_rad = std::numbers::pi / 4;
   // Table 5.4 (n1, planar, 0.25 pi): support point 1.25e-3 m, line 2.8e-7, plane 6.4e-9.
-  CHECK(error_of(corner_test::run(corner_test::options_for(CornerMethod::support_point, w), w), w) ==
-        doctest::Approx(1.25e-3).epsilon(0.01));
+  const auto support_point = corner_test::run(corner_test::options_for(CornerMethod::support_point, w), w);
+  CHECK(error_of(support_point, w) == doctest::Approx(1.25e-3).epsilon(0.01));
+  // ... and says so: without noise, the stated sigma is that error (the Type B
+  // term of eqn. 5.2's range difference, seen by the probes).
+  CHECK(result_of(support_point).sigma_m == doctest::Approx(error_of(support_point, w)).epsilon(1e-4));
   for (auto m : {CornerMethod::support_plane, CornerMethod::robust_plane}) {
     INFO(core::to_string(m));
     CHECK(error_of(corner_test::run(corner_test::options_for(m, w), w), w) < 1e-8);
@@ -197,7 +200,11 @@ TEST_CASE("the stated uncertainty covers the error on a noisy planar face") {
   World w;
   w.incidence_rad = std::numbers::pi / 4;
   w.sigma_d_m = 0.75e-3;
-  for (auto m : {CornerMethod::support_line, CornerMethod::support_plane, CornerMethod::robust_plane}) {
+  // support_point: its error is eqn. 5.2's 1.25 mm range difference plus
+  // noise; with that difference in the budget (RSS, b bᵀ) a 2 sigma radius
+  // covers P(|1.25 + N(0, 0.75)| mm ≤ 2.92 mm) ≈ 0.987 of the tests.
+  for (auto m : {CornerMethod::support_point, CornerMethod::support_line, CornerMethod::support_plane,
+                 CornerMethod::robust_plane}) {
     int covered = 0;
     const int tests = 200;
     for (int k = 0; k < tests; ++k) {

@@ -50,6 +50,25 @@ std::variant<CornerEstimate, CornerFailure> estimate_corner(CornerModel model, c
                                                             const SensorUncertainty& sensor,
                                                             double target_sigma_rad);
 
+/// The systematic error of eqn. 5.2 (thesis fig. 5.4): the support point
+/// method gives the corner the support shot's distance, but on a face seen
+/// obliquely the corner's own distance differs — by 1.25 mm for a support
+/// shot 2.5 mm from the corner at 0.25π, twice the n2 EDM noise. Estimated
+/// from the plane through the probe shots (≥ 3 readings on the face around
+/// the corner): b = (t_s − t_t)·r̂_t, where t_s and t_t are the ranges along
+/// the support shot's and the corner's rays to that plane, r̂_t the corner's
+/// ray. The result of eqn. 5.2 lies at the true corner + b (+ noise), metres,
+/// instrument frame. Failures as evaluate_corner's plane model.
+std::variant<Eigen::Vector3d, CornerFailure> support_point_bias(const Direction& target,
+                                                                const CornerObservation& support,
+                                                                std::span<const CornerObservation> probes);
+
+/// Adds a known, uncorrected systematic displacement b of the estimate as a
+/// Type B component (JCGM 100:2008, 4.3; F.2.4.5): C += b·bᵀ, so that C is the
+/// second moment of the error about the true value and sigma_m =
+/// sqrt(trace C) stays the RMS length of the error, bias included.
+void add_systematic(CornerEstimate& estimate, const Eigen::Vector3d& bias_m);
+
 /// Planarity (or straightness) check: the fit is refused when the RMS of its
 /// residuals exceeds factor · σ_d, with σ_d the RMS distance uncertainty of the
 /// readings. For pure EDM noise the RMS orthogonal residual is at most

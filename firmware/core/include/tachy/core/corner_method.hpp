@@ -156,7 +156,9 @@ struct CornerFailure {
 struct CornerResult {
   CornerMethod method = CornerMethod::direct;
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< instrument frame, metres
-  /// GUM first-order covariance of `point` (m²), from the sensor terms.
+  /// GUM first-order covariance of `point` (m²), from the sensor terms;
+  /// for support_point after automatic probes also the Type B term of eqn.
+  /// 5.2's range difference (corner_estimate.hpp, support_point_bias).
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   /// sqrt(trace(covariance)): the RMS length of the 3D error, metres.
   double sigma_m = 0.0;

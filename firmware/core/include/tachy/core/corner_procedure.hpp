@@ -21,6 +21,8 @@
 //  - robust_plane: N shots in the neighbourhood (and N at twice its radius when
 //    no plane dominates it), RANSAC, the consensus' points on the flat part of
 //    the face (corner_flat_part.hpp), LS refit on those;
+//  - support_point after probes: eqn. 5.2's range difference goes into the
+//    covariance as a Type B term (corner_estimate.hpp, support_point_bias);
 //  - robust_line: a cross profile finds where the face is straight (a fillet
 //    is not), then N shots along the edge there, RANSAC + LS refit.
 #pragma once
