@@ -3,6 +3,8 @@
 
 #include <fmt/format.h>
 
+#include <functional>
+#include <set>
 #include <stdexcept>
 #include <utility>
 
@@ -66,6 +68,37 @@ std::optional<std::string> prescan(std::string_view text, std::size_t max_depth)
   }
   return std::nullopt;
 }
+
+/// Finds a member name that occurs twice in one object. nlohmann keeps the
+/// last of them silently, so {"method":"system.ping","method":"instrument.move"}
+/// would run a move while a proxy or log that reads the first saw a ping; such a
+/// line is refused instead (RFC 8259 §4 leaves duplicates' meaning open; I-JSON,
+/// RFC 7493 §2.3, forbids them). Used as nlohmann's parser callback: one set of
+/// names per object being parsed, innermost last.
+struct DuplicateKeyCheck {
+  std::vector<std::set<std::string, std::less<>>> open_objects;
+  std::optional<std::string> first_duplicate;
+
+  bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+        open_objects.emplace_back();
+        break;
+      case json::parse_event_t::object_end:
+        if (!open_objects.empty()) open_objects.pop_back();
+        break;
+      case json::parse_event_t::key:
+        if (!open_objects.empty() && !open_objects.back().insert(parsed.get<std::string>()).second &&
+            !first_duplicate) {
+          first_duplicate = parsed.get<std::string>();
+        }
+        break;
+      default:
+        break;
+    }
+    return true;  // keep every value: the check only watches
+  }
+};
 
 /// nlohmann's what() starts with "[json.exception.parse_error.101] "; the
 /// client needs only the description.
@@ -159,11 +192,17 @@ ParsedLine parse_line(std::string_view line, const ParseLimits& limits) {
   }
 
   json document;
+  DuplicateKeyCheck duplicates;
   try {
-    document = json::parse(line.begin(), line.end());
+    document = json::parse(line.begin(), line.end(), std::ref(duplicates));
   } catch (const json::exception& error) {
     // parse_error (syntax, UTF-8) and out_of_range 406 (number overflow) alike.
     parsed.items.emplace_back(parse_failure(parser_detail(error)));
+    return parsed;
+  }
+  if (duplicates.first_duplicate) {
+    parsed.items.emplace_back(
+        parse_failure(fmt::format("duplicate member {} in an object", quoted(json(*duplicates.first_duplicate)))));
     return parsed;
   }
 

@@ -138,6 +138,24 @@ TEST_CASE("invalid JSON is a parse error with id null") {
   }
 }
 
+TEST_CASE("a member name twice in one object is a parse error not a silent last-one-wins") {
+  // The daemon would otherwise run whichever "method" came last, while a
+  // proxy or log reading the first saw something else.
+  for (const char* line : {R"({"jsonrpc":"2.0","method":"system.ping","method":"instrument.move","id":1})",
+                           R"({"jsonrpc":"2.0","method":"system.ping","id":1,"id":2})",
+                           R"({"jsonrpc":"2.0","method":"m","id":1,"params":{"hz":1,"v":2,"hz":3}})",
+                           R"([{"jsonrpc":"2.0","method":"m","id":1},{"jsonrpc":"2.0","jsonrpc":"2.0","method":"m","id":2}])"}) {
+    CAPTURE(line);
+    const json response = single_rejection(parse_line(line));
+    check_error(response, RpcError::parse_error);
+    CHECK(message_of(response).find("duplicate member") != std::string::npos);
+  }
+  // The same name in different objects, nested or side by side, is fine.
+  const auto request = single_request(
+      parse_line(R"({"jsonrpc":"2.0","method":"m","id":1,"params":{"a":{"a":{"id":1}},"b":[{"a":1},{"a":2}]}})"));
+  CHECK(request.params["b"][1]["a"] == 2);
+}
+
 TEST_CASE("NaN and Infinity are not JSON") {
   for (const char* literal : {"NaN", "nan", "Infinity", "-Infinity", "inf"}) {
     CAPTURE(literal);
