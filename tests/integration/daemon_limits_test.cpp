@@ -352,3 +352,38 @@ TEST_CASE("too many requests in flight are refused each with its own id") {
   CHECK(refused <= 8);
   CHECK(expect_ok(client->call("system.ping"))["pong"] == true);
 }
+
+TEST_CASE("a batch whose reply outgrows the output queue stops running members and closes") {
+  // A batch is answered with one line, so its reply must fit the output
+  // queue as a whole. Once it cannot, the remaining members must not run (nor
+  // their answers be held): 600 shots at about 300 bytes of answer each pass a
+  // 64 KiB queue after about 220.
+  DaemonFixture daemon;
+  constexpr std::size_t kQueueBytes = 64 * 1024;
+  daemon.on_daemon([](app::Daemon& d) {
+    app::SessionLimits limits;
+    limits.max_queued_bytes = kQueueBytes;
+    d.server().set_limits(limits);
+    return 0;
+  });
+  auto greedy = daemon.connect();
+  expect_ok(greedy->call("control.acquire"));
+  nlohmann::json batch = nlohmann::json::array();
+  for (int i = 0; i < 600; ++i) batch.push_back({{"jsonrpc", "2.0"}, {"method", "instrument.measure"}, {"id", i}});
+  REQUIRE_FALSE(greedy->send_line(batch.dump()));
+  CHECK(std::holds_alternative<protocol_client::TransportError>(greedy->read_line(10s)));
+
+  auto other = daemon.connect();
+  const auto records = expect_ok(other->call("system.status"))["journal_records"].get<std::size_t>();
+  MESSAGE(records << " of 600 batch members ran before the reply passed " << kQueueBytes << " bytes");
+  CHECK(records > 0);
+  CHECK(records < 400);  // far fewer than all 600: the rest never ran
+  // A batch whose reply fits is answered as before.
+  expect_ok(other->call("control.acquire"));
+  nlohmann::json small = nlohmann::json::array();
+  for (int i = 0; i < 20; ++i) small.push_back({{"jsonrpc", "2.0"}, {"method", "instrument.measure"}, {"id", i}});
+  REQUIRE_FALSE(other->send_line(small.dump()));
+  const auto reply = parse(other->read_line(10s));
+  REQUIRE(reply.is_array());
+  CHECK(reply.size() == 20);
+}

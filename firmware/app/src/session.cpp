@@ -8,6 +8,7 @@
 #include <boost/asio/buffer.hpp>
 #include <boost/asio/co_spawn.hpp>
 #include <boost/asio/detached.hpp>
+#include <boost/asio/post.hpp>
 #include <boost/asio/use_awaitable.hpp>
 #include <boost/asio/write.hpp>
 
@@ -243,20 +244,51 @@ bool Session::is_immediate(const protocol::ParsedLine& parsed) const {
 
 asio::awaitable<void> Session::handle_parsed(protocol::ParsedLine parsed) {
   auto self = shared_from_this();
-  std::vector<nlohmann::json> responses;
-  for (const auto& item : parsed.items) {
-    if (const auto* rejection = std::get_if<protocol::Rejection>(&item)) {
-      responses.push_back(rejection->response);
-      continue;
-    }
-    auto response = co_await run_request(std::get<protocol::Request>(item));
-    if (response) responses.push_back(std::move(*response));
-  }
-  if (auto reply = protocol::assemble_reply(parsed.batch, std::move(responses))) {
-    send(protocol::serialise(*reply));
+  if (parsed.batch) {
+    co_await run_batch(parsed);
+  } else if (const auto* rejection = std::get_if<protocol::Rejection>(&parsed.items.front())) {
+    send(protocol::serialise(rejection->response));
+  } else if (auto response = co_await run_request(std::get<protocol::Request>(parsed.items.front()))) {
+    send(protocol::serialise(*response));
   }
   --in_flight_;
   close_if_drained();
+}
+
+// A batch's reply is one line, so it must fit the output queue as a whole. Its
+// members are serialised as they finish and counted: once the reply has
+// outgrown the queue it can never be sent, so the remaining members do not run
+// and the connection is closed, as send() would do. Without this bound a batch
+// of 1000 journal pages (a 40 KiB line) held gigabytes before being refused.
+// Between members the session yields, so a long batch does not keep the
+// other connections waiting for more than one member's work.
+asio::awaitable<void> Session::run_batch(const protocol::ParsedLine& parsed) {
+  const std::size_t max_reply_bytes = server_.config().limits.max_queued_bytes;
+  std::string reply = "[";
+  bool empty = true;
+  for (const auto& item : parsed.items) {
+    co_await asio::post(socket_.get_executor(), asio::use_awaitable);
+    if (closed_) co_return;  // nobody can receive the answers
+    std::optional<nlohmann::json> response;
+    if (const auto* rejection = std::get_if<protocol::Rejection>(&item)) {
+      response = rejection->response;
+    } else {
+      response = co_await run_request(std::get<protocol::Request>(item));
+    }
+    if (!response) continue;
+    if (!empty) reply += ',';
+    reply += protocol::serialise(*response);
+    empty = false;
+    if (reply.size() + 1 > max_reply_bytes) {
+      log_warning("client {}: the reply to its batch of {} passed {} bytes: closing", peer_, parsed.items.size(),
+                  max_reply_bytes);
+      close();
+      co_return;
+    }
+  }
+  if (empty) co_return;  // only notifications: no answer (JSON-RPC 2.0 §6)
+  reply += ']';
+  send(std::move(reply));
 }
 
 void Session::close_if_drained() {

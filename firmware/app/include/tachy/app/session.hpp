@@ -68,6 +68,8 @@ class Session final : public std::enable_shared_from_this<Session>, public Event
   boost::asio::awaitable<void> request_worker();
   void on_framer_event(protocol::FramerEvent event);
   boost::asio::awaitable<void> handle_parsed(protocol::ParsedLine parsed);
+  /// Runs a batch's members in order; the reply is bounded by the output queue.
+  boost::asio::awaitable<void> run_batch(const protocol::ParsedLine& parsed);
   bool is_immediate(const protocol::ParsedLine& parsed) const;
   void close_if_drained();
   boost::asio::awaitable<std::optional<nlohmann::json>> run_request(const protocol::Request& request);
