@@ -93,6 +93,13 @@ ParseResult parse_daemon_options(const std::vector<std::string>& args) {
   cli.add_option("--token-file", options.token_file,
                  "file holding the token clients must present with system.auth")
       ->check(CLI::ExistingFile);
+  cli.add_option("--idle-timeout", options.idle_timeout_s,
+                 "close a connection that sends nothing for this many seconds (default 300; subscribers "
+                 "and connections with a request in flight are exempt)")
+      ->check(CLI::Range(1U, 86400U));
+  cli.add_option("--max-clients", options.max_clients,
+                 "connections served at once (default 64); more are told too_many_clients")
+      ->check(CLI::Range(1U, 512U));
 
   // CLI11 wants argv-style input: program name first, then the arguments in
   // reverse order when given as a vector.

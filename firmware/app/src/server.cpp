@@ -17,6 +17,11 @@ namespace tachy::app {
 
 namespace asio = boost::asio;
 
+void apply_connection_options(const DaemonOptions& options, ServerConfig& config) {
+  if (options.idle_timeout_s) config.limits.idle_timeout = std::chrono::seconds(*options.idle_timeout_s);
+  if (options.max_clients) config.max_clients = *options.max_clients;
+}
+
 Server::Server(asio::any_io_executor executor, EventBus& events, ServerConfig config)
     : executor_(executor), events_(events), config_(std::move(config)), acceptor_(executor) {}
 

@@ -97,3 +97,23 @@ TEST_CASE("geocom options: device baud and trace") {
   CHECK(defaults.baud == 115200);
   CHECK_FALSE(defaults.geocom_trace.has_value());
 }
+
+TEST_CASE("connection limits: unset keeps the server defaults and bad values are usage errors") {
+  const auto defaults = parse_daemon_options({});
+  REQUIRE(std::holds_alternative<DaemonOptions>(defaults));
+  CHECK_FALSE(std::get<DaemonOptions>(defaults).idle_timeout_s.has_value());
+  CHECK_FALSE(std::get<DaemonOptions>(defaults).max_clients.has_value());
+
+  const auto parsed = parse_daemon_options({"--idle-timeout", "2", "--max-clients", "8"});
+  REQUIRE(std::holds_alternative<DaemonOptions>(parsed));
+  CHECK(std::get<DaemonOptions>(parsed).idle_timeout_s == 2U);
+  CHECK(std::get<DaemonOptions>(parsed).max_clients == 8U);
+
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"--idle-timeout", "0"}, {"--idle-timeout", "-5"}, {"--max-clients", "0"}, {"--max-clients", "100000"}}) {
+    CAPTURE(args.front());
+    const auto refused = parse_daemon_options(args);
+    REQUIRE(std::holds_alternative<ParseExit>(refused));
+    CHECK(std::get<ParseExit>(refused).exit_code == 2);
+  }
+}

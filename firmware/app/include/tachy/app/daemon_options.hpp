@@ -37,6 +37,9 @@ struct DaemonOptions {
   std::string journal_dir = "tachy-journal";
   std::string station_name = "station";  ///< names the journal file <journal>/<name>.jsonl
   std::optional<std::string> token_file;
+  // Connection limits (PROTOCOL.md §8); unset keeps the server's defaults.
+  std::optional<unsigned> idle_timeout_s;  ///< --idle-timeout: close a connection silent this long
+  std::optional<unsigned> max_clients;     ///< --max-clients: connections served at once
   // --hal geocom: where the instrument is and how to talk to it.
   std::string device;                  ///< serial device path, or tcp:HOST:PORT
   unsigned baud = 115200;              ///< serial links only

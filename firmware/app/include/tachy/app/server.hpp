@@ -47,6 +47,10 @@ struct ServerConfig {
   std::optional<std::string> token;
 };
 
+/// Applies tachyd's --idle-timeout and --max-clients (unset ones keep the
+/// defaults above) to `config`.
+void apply_connection_options(const DaemonOptions& options, ServerConfig& config);
+
 using MethodTable = protocol::MethodRegistry<Session, boost::asio::awaitable<protocol::Outcome>>;
 
 class Server {
