@@ -7,23 +7,17 @@
 // journal afterwards, and every restart must succeed whatever the kill tore.
 #include <doctest/doctest.h>
 
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <optional>
 #include <random>
-#include <regex>
 #include <set>
 #include <string>
-#include <thread>
 #include <vector>
 
+#include "tachyd_process.hpp"
 #include "tachy/app/journal_file.hpp"
 #include "tachy/protocol_client/client.hpp"
 
@@ -32,72 +26,17 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using tachy::protocol_client::Client;
+using tachy::testing::TachydProcess;
 
 constexpr const char* kStation = "crash";
 
-/// One tachyd process with its log in a file (a pipe would need draining).
-class TachydProcess {
- public:
-  TachydProcess(const fs::path& journal_dir, int seed) : log_(journal_dir / "tachyd.log") {
-    fs::remove(log_);  // so that the previous run's "listening" line cannot be read
-    pid_ = fork();
-    REQUIRE(pid_ >= 0);
-    if (pid_ == 0) {
-      const int fd = ::open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd >= 0) {
-        dup2(fd, STDERR_FILENO);
-        dup2(fd, STDOUT_FILENO);
-      }
-      const std::string seed_text = std::to_string(seed);
-      execl(TACHY_TACHYD_PATH, TACHY_TACHYD_PATH, "--listen", "127.0.0.1:0", "--journal", journal_dir.c_str(),
-            "--station-name", kStation, "--scene", "lab", "--seed", seed_text.c_str(), "--time-scale", "40",
-            static_cast<char*>(nullptr));
-      _exit(127);
-    }
-  }
-  ~TachydProcess() { kill_now(); }
-  TachydProcess(const TachydProcess&) = delete;
-  TachydProcess& operator=(const TachydProcess&) = delete;
-
-  /// The port from the "listening on 127.0.0.1:PORT" log line.
-  std::optional<std::uint16_t> wait_for_port(std::chrono::seconds timeout) const {
-    static const std::regex listening{R"(listening on 127\.0\.0\.1:(\d+))"};
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-      std::ifstream in(log_);
-      std::string line;
-      while (std::getline(in, line)) {
-        std::smatch m;
-        if (std::regex_search(line, m, listening)) return static_cast<std::uint16_t>(std::stoi(m[1]));
-      }
-      if (exited()) return std::nullopt;
-      std::this_thread::sleep_for(10ms);
-    }
-    return std::nullopt;
-  }
-
-  void kill_now() {
-    if (pid_ <= 0) return;
-    ::kill(pid_, SIGKILL);
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    pid_ = -1;
-  }
-
-  std::string log_text() const {
-    std::ifstream in(log_);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  }
-
- private:
-  bool exited() const {
-    int status = 0;
-    return waitpid(pid_, &status, WNOHANG) == pid_;
-  }
-
-  fs::path log_;
-  pid_t pid_ = -1;
-};
+/// tachyd on the simulated lab scene, paced so that a scan takes a while.
+TachydProcess start_tachyd(const fs::path& journal_dir, int seed) {
+  return TachydProcess(TACHY_TACHYD_PATH,
+                       {"--listen", "127.0.0.1:0", "--journal", journal_dir.string(), "--station-name", kStation,
+                        "--scene", "lab", "--seed", std::to_string(seed), "--time-scale", "40"},
+                       journal_dir / "tachyd.log");
+}
 
 nlohmann::json ok(const tachy::protocol_client::CallResult& result) {
   REQUIRE(std::holds_alternative<nlohmann::json>(result));
@@ -120,7 +59,7 @@ TEST_CASE("SIGKILL during scans never loses a measurement a client was told abou
   int kills_mid_scan = 0;
   for (int cycle = 0; cycle < cycles; ++cycle) {
     CAPTURE(cycle);
-    TachydProcess daemon(dir, cycle + 1);
+    TachydProcess daemon = start_tachyd(dir, cycle + 1);
     const auto port = daemon.wait_for_port(20s);
     if (!port) FAIL("tachyd did not start:\n" << daemon.log_text());
     auto connected = Client::connect("127.0.0.1", *port, 5s);
@@ -146,7 +85,7 @@ TEST_CASE("SIGKILL during scans never loses a measurement a client was told abou
 
   // The restart after the last kill must also come up cleanly.
   {
-    TachydProcess daemon(dir, 999);
+    TachydProcess daemon = start_tachyd(dir, 999);
     REQUIRE(daemon.wait_for_port(20s).has_value());
     daemon.kill_now();
   }
