@@ -55,6 +55,14 @@ constexpr unsigned kIdleTimeoutS = 2;
 constexpr unsigned kMaxClients = 16;
 constexpr std::size_t kMaxLineBytes = 65536;
 constexpr auto kAnswerTimeout = 5000ms;
+/// Bound on tachyd's RSS growth while one hostile client works (measured:
+/// under 7 MiB in release). ASan keeps freed memory in its quarantine (up to
+/// 256 MiB), so there RSS also counts what was allocated and freed.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr long kRssGrowthBoundKb = 128 * 1024;
+#else
+constexpr long kRssGrowthBoundKb = 16 * 1024;
+#endif
 
 std::string request_line(const std::string& method, const json& id = 1, const json& params = nullptr) {
   json request{{"jsonrpc", "2.0"}, {"method", method}, {"id", id}};
@@ -629,7 +637,7 @@ TEST_CASE("hostile batches: bounded in members and line length and reply size") 
     CHECK(c->wait_closed(10000ms));
     const long growth_kb = rss_kb(harness().daemon().pid()) - rss_before;
     MESSAGE("tachyd RSS growth after the oversized batch reply: " << growth_kb << " kB");
-    CHECK(growth_kb < 32 * 1024);
+    CHECK(growth_kb < kRssGrowthBoundKb);
   }
   check_still_serving();
 }
@@ -898,7 +906,7 @@ TEST_CASE("hostile connections: silent and slow and vanishing and flooding and n
     CHECK(reader->wait_closed(10000ms));
     const long growth_kb = rss_kb(harness().daemon().pid()) - rss_before;
     MESSAGE("tachyd RSS growth for a client that stopped reading: " << growth_kb << " kB");
-    CHECK(growth_kb < 32 * 1024);
+    CHECK(growth_kb < kRssGrowthBoundKb);
   }
   check_still_serving();
 }
