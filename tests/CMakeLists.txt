@@ -91,3 +91,13 @@ add_test(NAME "host_tools/tachy_lab: budget rejects a distance out of range"
          COMMAND tachy-lab budget --profile ms60-like --distance 5000 --alpha 0)
 set_tests_properties("host_tools/tachy_lab: budget rejects a distance out of range" PROPERTIES
     PASS_REGULAR_EXPRESSION "distance 5000 m is outside the EDM range" TIMEOUT 60)
+
+# A short run of tachy-lab load (issue #12 §5) against a tachyd it starts:
+# every request answered, RSS growth bounded. The full run (64 × 10 000) is in
+# docs/results.md. Host only: the tool starts tachyd as a child process.
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME "host_tools/tachy_lab: load smoke"
+           COMMAND tachy-lab load --tachyd $<TARGET_FILE:tachyd> --clients 16 --requests 60 --scan-points 4)
+  set_tests_properties("host_tools/tachy_lab: load smoke" PROPERTIES
+      PASS_REGULAR_EXPRESSION "load: passed" FAIL_REGULAR_EXPRESSION "load: FAILED" TIMEOUT 120)
+endif()
