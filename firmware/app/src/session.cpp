@@ -258,8 +258,9 @@ asio::awaitable<void> Session::handle_parsed(protocol::ParsedLine parsed) {
 // A batch's reply is one line, so it must fit the output queue as a whole. Its
 // members are serialised as they finish and counted: once the reply has
 // outgrown the queue it can never be sent, so the remaining members do not run
-// and the connection is closed, as send() would do. Without this bound a batch
-// of 1000 journal pages (a 40 KiB line) held gigabytes before being refused.
+// and the connection is closed, as send() would do. Without this bound 100
+// journal.list pages in one 7 KiB line took tachyd to 240 MB before the reply
+// was refused; the 850 that fit in a line would have taken about 2 GB.
 // Between members the session yields, so a long batch does not keep the
 // other connections waiting for more than one member's work.
 asio::awaitable<void> Session::run_batch(const protocol::ParsedLine& parsed) {
