@@ -39,6 +39,18 @@ std::string code_of(const nlohmann::json& response) {
   return response["error"]["data"].value("code", std::string{});
 }
 
+/// Shrinks the output queue per connection (and, when > 0, the kernel's send
+/// buffer) for the connections accepted from now on.
+void set_output_limits(DaemonFixture& daemon, std::size_t max_queued_bytes, int socket_send_buffer_bytes = 0) {
+  daemon.on_daemon([=](app::Daemon& d) {
+    app::SessionLimits limits;
+    limits.max_queued_bytes = max_queued_bytes;
+    limits.socket_send_buffer_bytes = socket_send_buffer_bytes;
+    d.server().set_limits(limits);
+    return 0;
+  });
+}
+
 /// Retries `f` (which answers true once it got what it wanted) while the
 /// daemon catches up with a disconnect; no timing is asserted.
 template <typename F>
@@ -89,13 +101,7 @@ TEST_CASE("a connection beyond the cap is told too_many_clients and closed while
 TEST_CASE("a subscriber that never reads loses events with a count and bounded memory") {
   DaemonFixture daemon;
   constexpr std::size_t kQueueBytes = 64 * 1024;
-  daemon.on_daemon([](app::Daemon& d) {
-    app::SessionLimits limits;
-    limits.max_queued_bytes = kQueueBytes;
-    limits.socket_send_buffer_bytes = 8192;  // the kernel must not absorb the backlog
-    d.server().set_limits(limits);
-    return 0;
-  });
+  set_output_limits(daemon, kQueueBytes, 8192);  // the kernel must not absorb the backlog
   // The sleeper's own receive buffer keeps its kernel default (about 128 KiB
   // before it ever reads): shrinking it on an open connection stalls TCP.
   auto sleeper = daemon.connect();
@@ -360,12 +366,7 @@ TEST_CASE("a batch whose reply outgrows the output queue stops running members a
   // 64 KiB queue after about 220.
   DaemonFixture daemon;
   constexpr std::size_t kQueueBytes = 64 * 1024;
-  daemon.on_daemon([](app::Daemon& d) {
-    app::SessionLimits limits;
-    limits.max_queued_bytes = kQueueBytes;
-    d.server().set_limits(limits);
-    return 0;
-  });
+  set_output_limits(daemon, kQueueBytes);
   auto greedy = daemon.connect();
   expect_ok(greedy->call("control.acquire"));
   nlohmann::json batch = nlohmann::json::array();
