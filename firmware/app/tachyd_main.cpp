@@ -32,11 +32,6 @@ int main(int argc, char** argv) {
     return 1;
   }
   auto& daemon = *std::get<std::unique_ptr<Daemon>>(created);
-  // Before any client connects: a session takes its limits when accepted.
-  ServerConfig connection_config = daemon.server().config();
-  apply_connection_options(options, connection_config);
-  daemon.server().set_limits(connection_config.limits);
-  daemon.server().set_max_clients(connection_config.max_clients);
   try {
     daemon.start();
   } catch (const std::exception& error) {

@@ -189,6 +189,7 @@ std::variant<std::unique_ptr<Daemon>, std::string> Daemon::create(asio::io_conte
         return std::get<core::JournalRecord>(appended).id;
       },
       controller_config);
+  apply_connection_options(options, server_config);
   daemon->server_ = std::make_unique<Server>(io.get_executor(), *daemon->events_, server_config);
   Daemon* self = daemon.get();
   daemon->services_ = std::make_unique<Services>(Services{*daemon->controller_, *daemon->server_,
