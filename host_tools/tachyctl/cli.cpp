@@ -310,7 +310,7 @@ int run_command(const std::vector<std::string>& args, Global& g, std::ostream& o
     session.take_control();
     print_result(g, session.call("job.cancel", {{"job_id", job_id}}));
   } else if (*job_result) {
-    print_as(g, session.call("job.result", {{"job_id", job_id}}), [&g](const json& r) {
+    print_as(g, tachyctl::job_result(session, job_id), [&g](const json& r) {
       if (r.contains("points")) {
         print_points(*g.out, r["points"], g.unit);
       } else {

@@ -80,7 +80,23 @@ json wait_for_job(Session& session, const Global& g, std::uint64_t job_id) {
       break;
     }
   }
-  return session.call("job.result", {{"job_id", job_id}});
+  return job_result(session, job_id);
+}
+
+json job_result(Session& session, std::uint64_t job_id) {
+  json result = session.call("job.result", {{"job_id", job_id}});
+  while (result.contains("next_offset") && result["next_offset"].is_number_unsigned()) {
+    json page = session.call("job.result", {{"job_id", job_id}, {"offset", result["next_offset"]}});
+    for (auto& point : page["points"]) result["points"].push_back(std::move(point));
+    if (page.contains("next_offset")) {
+      result["next_offset"] = page["next_offset"];
+    } else {
+      result.erase("next_offset");
+    }
+  }
+  // One document: the pages' bookkeeping no longer applies.
+  result.erase("points_offset");
+  return result;
 }
 
 int run_job(Session& session, const Global& g, const std::string& method, const json& params, bool wait,

@@ -63,6 +63,9 @@ void print_as(const Global& g, const nlohmann::json& result, Human human) {
 
 void print_result(const Global& g, const nlohmann::json& result);
 
+/// job.result with every page of a scan's points joined into one result.
+nlohmann::json job_result(Session& session, std::uint64_t job_id);
+
 /// Waits for a job to end (drawing a progress bar on a terminal's stderr) and returns job.result.
 nlohmann::json wait_for_job(Session& session, const Global& g, std::uint64_t job_id);
 

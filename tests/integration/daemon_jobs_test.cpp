@@ -149,3 +149,44 @@ TEST_CASE("a job whose instrument stops answering fails with instrument_timeout 
   }
   CHECK(state == "idle");
 }
+
+TEST_CASE("job.result pages a large scan's points; the pages join to the whole scan in order") {
+  DaemonFixture daemon;
+  auto client = daemon.connect();
+  expect_ok(client->call("control.acquire"));
+  constexpr std::size_t kPoints = 3000;
+  const auto started = expect_ok(client->call("scan.circle", {{"radius_rad", 0.2}, {"points", kPoints},
+                                                              {"center_hz", 0.0}, {"center_v", 1.5}}));
+  const auto job_id = started["job_id"].get<std::uint64_t>();
+  REQUIRE(wait_for_job_end(*client, job_id, 40000)["state"] == "done");
+
+  // The default page: 1000 points, then next_offset.
+  const auto first = expect_ok(client->call("job.result", {{"job_id", job_id}}));
+  CHECK(first["points"].size() == 1000);
+  CHECK(first["points_total"] == kPoints);
+  CHECK(first["points_offset"] == 0);
+  CHECK(first["next_offset"] == 1000);
+  CHECK(first["planned"] == kPoints);
+
+  // The largest limit is still cut by the page's byte budget (512 KiB), so a
+  // 10 000-point scan never needs one answer bigger than the output queue.
+  const auto big = expect_ok(client->call("job.result", {{"job_id", job_id}, {"limit", 10000}}));
+  CHECK(big["points"].size() < kPoints);
+  CHECK(big.dump().size() < (std::size_t{600} << 10));
+
+  std::vector<std::uint64_t> indices;
+  nlohmann::json page = first;
+  for (;;) {
+    for (const auto& p : page["points"]) indices.push_back(p["index"].get<std::uint64_t>());
+    if (!page.contains("next_offset")) break;
+    page = expect_ok(client->call("job.result", {{"job_id", job_id}, {"offset", page["next_offset"]}, {"limit", 700}}));
+  }
+  REQUIRE(indices.size() == kPoints);
+  for (std::size_t i = 0; i < kPoints; ++i) CHECK(indices[i] == i);
+
+  CHECK(error_code_of(client->call("job.result", {{"job_id", job_id}, {"offset", kPoints + 1}})) == "invalid_params");
+  CHECK(error_code_of(client->call("job.result", {{"job_id", job_id}, {"limit", 0}})) == "invalid_params");
+  const auto at_end = expect_ok(client->call("job.result", {{"job_id", job_id}, {"offset", kPoints}}));
+  CHECK(at_end["points"].empty());
+  CHECK_FALSE(at_end.contains("next_offset"));
+}

@@ -173,6 +173,13 @@ TEST_CASE("tachyctl scans wait for the job and print its points") {
   CHECK(list.out.find("job 3 scan.grid done: 9/9") != std::string::npos);
   const auto job_result = tachyctl_run(daemon, {"--json", "job", "result", "3"});
   CHECK(json_of(job_result)["points"].size() == 9);
+  // More points than one job.result page (1000): tachyctl joins the pages.
+  const auto large = tachyctl_run(daemon, {"--json", "scan", "circle", "--radius", "5", "--points", "1500"});
+  REQUIRE(large.code == 0);
+  const auto large_result = json_of(large);
+  CHECK(large_result["points"].size() == 1500);
+  CHECK(large_result["points"].back()["index"] == 1499);
+  CHECK_FALSE(large_result.contains("next_offset"));
   // A bad target list is a usage error; a range the daemon refuses, an RPC error.
   CHECK(tachyctl_run(daemon, {"scan", "points", "--targets", "[[30]]"}).code == 2);
   const auto refused = tachyctl_run(daemon, {"scan", "points", "--targets", "[[30,200]]"});

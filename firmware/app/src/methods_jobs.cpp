@@ -27,6 +27,45 @@ hal::EdmMode read_edm_mode(ParamReader& p, std::string_view field);  // methods_
 namespace {
 
 constexpr std::array<std::string_view, 2> kOrders{"given", "tsp"};
+/// job.result pages a scan's points: a 10 000-point scan's result (≈ 4 MB)
+/// would not fit the connection's 4 MiB output queue in one answer.
+constexpr std::int64_t kDefaultResultPoints = 1000;
+constexpr std::int64_t kMaxResultPoints = 10'000;
+/// A page's points stay under an eighth of the output queue, as journal.export's.
+constexpr std::size_t kMaxResultPageBytes = std::size_t{512} << 10;
+
+/// `result` with its `points` array cut to [offset, offset + limit) and at
+/// most kMaxResultPageBytes of them, plus points_total, points_offset and,
+/// when more follow, next_offset. Results without points come back whole.
+std::variant<nlohmann::json, RpcFailure> result_page(const nlohmann::json& result, std::size_t offset,
+                                                     std::size_t limit) {
+  const auto points = result.find("points");
+  if (points == result.end() || !points->is_array()) {
+    if (offset != 0) return protocol::invalid_param("offset", "this job's result has no points to page");
+    return result;
+  }
+  if (offset > points->size()) {
+    return protocol::invalid_param("offset", fmt::format("the result has {} points", points->size()));
+  }
+  nlohmann::json out = nlohmann::json::object();
+  for (auto it = result.begin(); it != result.end(); ++it) {
+    if (it.key() != "points") out[it.key()] = it.value();
+  }
+  nlohmann::json page = nlohmann::json::array();
+  std::size_t bytes = 0;
+  std::size_t next = offset;
+  for (; next < points->size() && page.size() < limit; ++next) {
+    const std::size_t size = (*points)[next].dump().size() + 1;
+    if (!page.empty() && bytes + size > kMaxResultPageBytes) break;
+    bytes += size;
+    page.push_back((*points)[next]);
+  }
+  out["points"] = std::move(page);
+  out["points_total"] = points->size();
+  out["points_offset"] = offset;
+  if (next < points->size()) out["next_offset"] = next;
+  return out;
+}
 
 RpcFailure path_failure(const core::PathError& error) {
   return RpcFailure::rpc(RpcError::invalid_params, "params." + error.field + ": " + error.message,
@@ -165,10 +204,15 @@ void register_job_methods(MethodTable& methods, Services& services) {
                 if (auto failure = p.finish()) co_return *failure;
                 co_return controller.cancel_job(id);
               });
-  methods.add({"job.result", "the result of a finished job {job_id} (partial if failed or cancelled)", false, true},
+  methods.add({"job.result",
+               "the result of a finished job {job_id, offset?, limit?: points per page, default 1000} (partial if "
+               "failed or cancelled; a scan's points paged, next_offset continues)",
+               false, true},
               [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
                 ParamReader p{params};
                 const auto id = read_job_id(p);
+                const auto offset = p.optional_integer("offset", 0, kMaxResultPoints).value_or(0);
+                const auto limit = p.optional_integer("limit", 1, kMaxResultPoints).value_or(kDefaultResultPoints);
                 if (auto failure = p.finish()) co_return *failure;
                 auto found = find_job(controller, id);
                 if (auto* failure = std::get_if<RpcFailure>(&found)) co_return std::move(*failure);
@@ -178,7 +222,9 @@ void register_job_methods(MethodTable& methods, Services& services) {
                                             fmt::format("job {} is {}; its result exists once it ends", id,
                                                         core::to_string(job->state)));
                 }
-                nlohmann::json out = *job->result;
+                auto paged = result_page(*job->result, static_cast<std::size_t>(offset), static_cast<std::size_t>(limit));
+                if (auto* failure = std::get_if<RpcFailure>(&paged)) co_return std::move(*failure);
+                nlohmann::json out = std::get<nlohmann::json>(std::move(paged));
                 out["job_id"] = job->id;
                 out["kind"] = job->kind;
                 out["state"] = core::to_string(job->state);
