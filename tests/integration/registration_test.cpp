@@ -267,3 +267,23 @@ TEST_CASE("registration methods answer specific errors and need control") {
           doctest::Approx(1.0).epsilon(1e-12));
   }
 }
+
+TEST_CASE("register.refine sent right behind register.corner starts from the corner's pose") {
+  DaemonFixture daemon;
+  auto client = daemon.connect();
+  expect_ok(client->call("control.acquire"));
+  const auto path = write_temp(daemon, "lab_cad.obj", lab_cad_obj());
+  expect_ok(client->call("cad.load", {{"path", path.string()}}));
+  const Eigen::Isometry3d T_true = true_pose(*client);
+  // Both submitted before either ran, as a script piping them into nc does.
+  const auto corner = expect_ok(client->call(
+      "register.corner", {{"target", direction_json(core::direction_to(T_true, kCeilingCorner))},
+                          {"cad_corner", {{"vertex", {{"x", 6.0}, {"y", 5.0}, {"z", 3.0}}}}},
+                          {"dof", "4dof"}}));
+  const auto refine = expect_ok(client->call("register.refine", {{"dof", "4dof"}}));
+  CHECK(wait_for_job_end(*client, corner["job_id"].get<std::uint64_t>(), 20000)["state"] == "done");
+  CHECK(wait_for_job_end(*client, refine["job_id"].get<std::uint64_t>(), 20000)["state"] == "done");
+  const auto station = expect_ok(client->call("station.get"));
+  CHECK(station["origin"]["source"] == "register.refine");
+  CHECK(core::pose_error(T_true, pose_from_json(station["pose"])).translation_m < 3e-3);
+}

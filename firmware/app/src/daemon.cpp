@@ -128,6 +128,34 @@ std::optional<std::string> Daemon::create_geocom(asio::io_context& io, const Dae
   return std::nullopt;
 }
 
+std::optional<std::string> Daemon::create_simulator(asio::io_context& io, const DaemonOptions& options,
+                                                    Daemon& daemon, ControllerConfig& config) {
+  try {
+    auto scene = load_scene(options.scene, options.seed);
+    if (auto* error = std::get_if<std::string>(&scene)) return *error;
+    auto shared_scene = std::make_shared<const sim::Scene>(std::get<sim::Scene>(std::move(scene)));
+    sim::InstrumentProfile profile = sim::resolve_profile(options.profile);
+    sim::SimOptions sim_options;
+    sim_options.seed = options.seed;
+    sim_options.time_scale = options.time_scale;
+    if (options.station) {
+      sim::StationPose station;
+      station.position_world = Eigen::Vector3d(options.station->x_m, options.station->y_m, options.station->z_m);
+      station.heading_rad = options.station->heading_rad;
+      sim_options.station = station;
+    }
+    config.servo = profile.servo;
+    config.deadlines = deadlines_for(profile);
+    auto simulator = std::make_unique<sim::SimInstrument>(io.get_executor(), shared_scene, std::move(profile),
+                                                          sim_options);
+    daemon.sim_ = simulator.get();
+    daemon.instrument_ = std::move(simulator);
+  } catch (const std::exception& error) {
+    return std::string{"simulated instrument: "} + error.what();
+  }
+  return std::nullopt;
+}
+
 std::variant<std::unique_ptr<Daemon>, std::string> Daemon::create(asio::io_context& io,
                                                                     const DaemonOptions& options) {
   std::unique_ptr<Daemon> daemon(new Daemon());
@@ -146,28 +174,8 @@ std::variant<std::unique_ptr<Daemon>, std::string> Daemon::create(asio::io_conte
   ControllerConfig controller_config;
   if (options.hal == HalKind::geocom) {
     if (auto error = create_geocom(io, options, *daemon, controller_config)) return *error;
-  } else try {
-    auto scene = load_scene(options.scene, options.seed);
-    if (auto* error = std::get_if<std::string>(&scene)) return *error;
-    auto shared_scene = std::make_shared<const sim::Scene>(std::get<sim::Scene>(std::move(scene)));
-    sim::InstrumentProfile profile = sim::resolve_profile(options.profile);
-    sim::SimOptions sim_options;
-    sim_options.seed = options.seed;
-    sim_options.time_scale = options.time_scale;
-    if (options.station) {
-      sim::StationPose station;
-      station.position_world = Eigen::Vector3d(options.station->x_m, options.station->y_m, options.station->z_m);
-      station.heading_rad = options.station->heading_rad;
-      sim_options.station = station;
-    }
-    controller_config.servo = profile.servo;
-    controller_config.deadlines = deadlines_for(profile);
-    auto simulator = std::make_unique<sim::SimInstrument>(io.get_executor(), shared_scene, std::move(profile),
-                                                          sim_options);
-    daemon->sim_ = simulator.get();
-    daemon->instrument_ = std::move(simulator);
-  } catch (const std::exception& error) {
-    return std::string{"simulated instrument: "} + error.what();
+  } else if (auto error = create_simulator(io, options, *daemon, controller_config)) {
+    return *error;
   }
 
   auto journal = JournalFile::open(options.journal_dir, options.station_name);

@@ -212,7 +212,9 @@ JobBody refine_body(core::RefineProcedureOptions options, hal::EdmMode mode,
     const std::uint64_t generation = state->cad_generation;
     const auto coarse = job.station_pose();
     if (!state->cad || !coarse) {
-      co_return JobError{"not_ready", "the CAD model or the coarse station pose went away before the job started"};
+      co_return JobError{"not_ready", state->cad ? "no coarse station pose: the registration queued before this "
+                                                   "one failed, or the pose was cleared"
+                                                 : "the CAD model went away before the job started"};
     }
     auto created = core::RefineProcedure::create(state->cad, *coarse, job.last_pointing().value_or(kLevelPointing),
                                                  job.servo(), options);
@@ -241,6 +243,16 @@ JobBody refine_body(core::RefineProcedureOptions options, hal::EdmMode mode,
     out["instrument_time_s"] = job.instrument_time_s();
     co_return out;
   };
+}
+
+/// A register.corner or register.points job is queued or running: a
+/// refinement sent right behind it (a script piping both) starts from its pose.
+bool coarse_registration_pending(const Controller& controller) {
+  for (const auto* job : controller.jobs().list()) {
+    const bool coarse = job->kind == "register.corner" || job->kind == "register.points";
+    if (coarse && (job->state == core::JobState::queued || job->state == core::JobState::running)) return true;
+  }
+  return false;
 }
 
 RpcFailure no_cad_model() {
@@ -326,7 +338,7 @@ void register_registration_job_methods(MethodTable& methods, Services& services,
                 const hal::EdmMode mode = read_edm_mode(p, "mode");
                 if (auto failure = p.finish()) co_return *failure;
                 if (!state->cad) co_return no_cad_model();
-                if (!controller.station_pose()) {
+                if (!controller.station_pose() && !coarse_registration_pending(controller)) {
                   co_return RpcFailure::app(AppError::not_ready,
                                             "register.refine starts from a coarse station pose: run register.corner "
                                             "or register.points, or give one with station.set, first");

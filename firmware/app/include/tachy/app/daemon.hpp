@@ -49,6 +49,9 @@ class Daemon {
   /// --hal geocom: the GeoCOM driver on --device; an error message or nothing.
   static std::optional<std::string> create_geocom(boost::asio::io_context& io, const DaemonOptions& options,
                                                   Daemon& daemon, ControllerConfig& config);
+  /// --hal sim: the simulated instrument on --scene and --profile; an error message or nothing.
+  static std::optional<std::string> create_simulator(boost::asio::io_context& io, const DaemonOptions& options,
+                                                     Daemon& daemon, ControllerConfig& config);
   void update_angles_rate();
 
   boost::asio::any_io_executor executor_;
