@@ -228,6 +228,7 @@ int run_command(const std::vector<std::string>& args, Global& g, std::ostream& o
 
   std::vector<GroupCommand> groups = add_registration_commands(cli);
   for (auto& command : add_calibrate_command(cli)) groups.push_back(std::move(command));
+  for (auto& command : add_snapshot_command(cli)) groups.push_back(std::move(command));
 
   try {
     // CLI11 wants argv; args excludes the program name.

@@ -86,5 +86,7 @@ struct GroupCommand {
 std::vector<GroupCommand> add_registration_commands(CLI::App& cli);
 /// calibrate (calibrate_command.cpp).
 std::vector<GroupCommand> add_calibrate_command(CLI::App& cli);
+/// snapshot (snapshot_command.cpp).
+std::vector<GroupCommand> add_snapshot_command(CLI::App& cli);
 
 }  // namespace tachyctl

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // The one translation unit that compiles stb_image_write.
 #include <stdexcept>
+#include <string>
 
 #include "tachy/sim/camera_renderer.hpp"
 
@@ -16,9 +17,31 @@
 
 namespace tachy::sim {
 
-void write_png(const hal::CameraImage& image, const std::string& path) {
+namespace {
+
+bool consistent(const hal::CameraImage& image) {
   const auto expected = static_cast<std::size_t>(image.width_px) * static_cast<std::size_t>(image.height_px);
-  if (image.width_px <= 0 || image.height_px <= 0 || image.pixels.size() != expected) {
+  return image.width_px > 0 && image.height_px > 0 && image.pixels.size() == expected;
+}
+
+void append_bytes(void* context, void* data, int size) {
+  static_cast<std::string*>(context)->append(static_cast<const char*>(data), static_cast<std::size_t>(size));
+}
+
+}  // namespace
+
+std::string encode_png(const hal::CameraImage& image) {
+  if (!consistent(image)) throw std::runtime_error("encode_png: image size does not match its pixel buffer");
+  std::string png;
+  if (stbi_write_png_to_func(append_bytes, &png, image.width_px, image.height_px, 1, image.pixels.data(),
+                             image.width_px) == 0) {
+    throw std::runtime_error("encode_png: the encoder failed");
+  }
+  return png;
+}
+
+void write_png(const hal::CameraImage& image, const std::string& path) {
+  if (!consistent(image)) {
     throw std::runtime_error("write_png '" + path + "': image size does not match its pixel buffer");
   }
   if (stbi_write_png(path.c_str(), image.width_px, image.height_px, 1, image.pixels.data(), image.width_px) == 0) {

@@ -322,3 +322,30 @@ TEST_CASE("tachyctl calibrate runs calibrate.dh and saves the refined model as a
   CHECK(tachyctl_run(daemon, {"calibrate", "--samples-per-joint", "2"}).code == 1);
 }
 
+
+TEST_CASE("tachyctl snapshot saves the camera image as a PNG with its pointing and intrinsics") {
+  DaemonFixture daemon;
+  std::filesystem::create_directories(daemon.journal_dir());
+  const auto file = daemon.journal_dir() / "board.png";
+  const auto run = tachyctl_run(daemon, {"--json", "snapshot", "--out", file.string()});
+  REQUIRE(run.code == 0);
+  const auto r = json_of(run);
+  CHECK_FALSE(r.contains("data_base64"));
+  CHECK(r["format"] == "png");
+  CHECK(r["width_px"].get<int>() > 0);
+  CHECK(r["intrinsics"]["fx_px"].get<double>() > 0.0);
+  std::ifstream in(file, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  CHECK(bytes.size() == r["bytes"].get<std::size_t>());
+  // The PNG signature (ISO/IEC 15948 §5.2) and the IHDR's width and height, big-endian.
+  REQUIRE(bytes.size() > 24);
+  CHECK(bytes.substr(0, 8) == std::string("\x89PNG\r\n\x1a\n", 8));
+  const auto be32 = [&](std::size_t at) {
+    return (static_cast<unsigned char>(bytes[at]) << 24) | (static_cast<unsigned char>(bytes[at + 1]) << 16) |
+           (static_cast<unsigned char>(bytes[at + 2]) << 8) | static_cast<unsigned char>(bytes[at + 3]);
+  };
+  CHECK(be32(16) == r["width_px"].get<unsigned>());
+  CHECK(be32(20) == r["height_px"].get<unsigned>());
+  const auto human = tachyctl_run(daemon, {"snapshot", "--out", file.string()});
+  CHECK(human.out.find("principal point") != std::string::npos);
+}

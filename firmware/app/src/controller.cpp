@@ -192,6 +192,18 @@ asio::awaitable<Outcome> Controller::laser(bool on) {
   co_return nlohmann::json{{"on", on}};
 }
 
+asio::awaitable<std::variant<hal::CameraImage, RpcFailure>> Controller::capture() {
+  co_await settle();
+  if (auto rejected = submit(core::OperationRequested{"capture"})) co_return *rejected;
+  auto result = co_await call_capture(instrument_, config_.deadlines.capture);
+  if (!result) {
+    submit(core::OperationFailed{result.error()});
+    co_return failure_from(result.error());
+  }
+  submit(core::OperationSucceeded{});
+  co_return std::move(result.value());
+}
+
 // --- stop -----------------------------------------------------------------
 
 asio::awaitable<Outcome> Controller::stop() {

@@ -7,7 +7,9 @@
 #include "tachy/app/methods.hpp"
 #include "tachy/app/session.hpp"
 #include "tachy/geometry/angles.hpp"
+#include "tachy/protocol/base64.hpp"
 #include "tachy/protocol/params.hpp"
+#include "tachy/sim/camera_renderer.hpp"
 
 namespace tachy::app {
 
@@ -63,6 +65,27 @@ void register_instrument_methods(MethodTable& methods, Services& services) {
                 const bool on = p.boolean("on");
                 if (auto failure = p.finish()) co_return *failure;
                 co_return co_await controller.laser(on);
+              });
+  methods.add({"instrument.capture",
+               "one telescope camera image at the current pointing -> {width_px, height_px, intrinsics, pointing, "
+               "format: png, data_base64}",
+               false, true},
+              [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+                ParamReader p{params};
+                if (auto failure = p.finish()) co_return *failure;
+                auto captured = co_await controller.capture();
+                if (auto* failure = std::get_if<RpcFailure>(&captured)) co_return std::move(*failure);
+                const auto& image = std::get<hal::CameraImage>(captured);
+                const auto& k = image.intrinsics;
+                co_return nlohmann::json{
+                    {"width_px", image.width_px},
+                    {"height_px", image.height_px},
+                    {"intrinsics",
+                     {{"fx_px", k.fx_px}, {"fy_px", k.fy_px}, {"cx_px", k.cx_px}, {"cy_px", k.cy_px},
+                      {"width_px", k.width_px}, {"height_px", k.height_px}}},
+                    {"pointing", {{"hz", image.pointing.hz_rad}, {"v", image.pointing.v_rad}}},
+                    {"format", "png"},
+                    {"data_base64", protocol::base64_encode(sim::encode_png(image))}};
               });
   // Any client may stop the instrument: stopping is a safety function.
   methods.add({"instrument.stop", "stop whatever runs (operation, job, queued jobs) and halt the motors", false,

@@ -68,6 +68,8 @@ class Controller {
   boost::asio::awaitable<protocol::Outcome> move(double hz_rad, double v_rad);
   boost::asio::awaitable<protocol::Outcome> measure(hal::EdmMode mode);
   boost::asio::awaitable<protocol::Outcome> laser(bool on);
+  /// One camera image at the current pointing (the telescope camera).
+  boost::asio::awaitable<std::variant<hal::CameraImage, protocol::RpcFailure>> capture();
   /// Pre-empts whatever runs (operation or job, and every queued job); answers
   /// once the instrument confirmed the stop.
   boost::asio::awaitable<protocol::Outcome> stop();
