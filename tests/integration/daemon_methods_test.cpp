@@ -245,3 +245,33 @@ TEST_CASE("a journal far larger than the output queue is exported page by page o
   std::error_code ignored;
   std::filesystem::remove_all(dir, ignored);
 }
+
+TEST_CASE("every method system.methods lists is in PROTOCOL.md's method table with its control and immediacy") {
+  DaemonFixture daemon;
+  auto client = daemon.connect();
+  std::ifstream in(std::string(TACHY_TEST_DATA_DIR) + "/../../PROTOCOL.md");
+  REQUIRE(in);
+  const std::string protocol((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto methods = expect_ok(client->call("system.methods"))["methods"];
+  REQUIRE(methods.size() > 30);
+  for (const auto& m : methods) {
+    const std::string name = m["name"].get<std::string>();
+    const auto row = protocol.find("| `" + name + "` |");
+    CHECK_MESSAGE(row != std::string::npos, name << " is not in PROTOCOL.md §4's table");
+    if (row == std::string::npos) continue;
+    // | `name` | control | immediate | auth | summary |
+    const std::string line = protocol.substr(row, protocol.find('\n', row) - row);
+    std::vector<std::string> cells;
+    for (std::size_t at = 1; at < line.size();) {
+      const auto next = line.find('|', at);
+      if (next == std::string::npos) break;
+      cells.push_back(line.substr(at, next - at));
+      at = next + 1;
+    }
+    REQUIRE(cells.size() >= 4);
+    const bool control = cells[1].find("✓") != std::string::npos;
+    const bool immediate = cells[2].find("✓") != std::string::npos;
+    CHECK_MESSAGE(control == m["requires_control"].get<bool>(), name << ": control column disagrees");
+    CHECK_MESSAGE(immediate == m["immediate"].get<bool>(), name << ": immediate column disagrees");
+  }
+}
