@@ -158,7 +158,11 @@ TEST_CASE("register.points solves eqn. 6.1 from three measured directions with k
     pair["cad"] = {{"x", p.x()}, {"y", p.y()}, {"z", p.z()}};
     pairs.push_back(pair);
   }
-  const auto result = run_job(*client, "register.points", {{"pairs", pairs}, {"dof", "4dof"}});
+  const auto started = expect_ok(client->call("register.points", {{"pairs", pairs}, {"dof", "4dof"}}));
+  CHECK(started["total"] == cad_points.size());
+  wait_for_job_end(*client, started["job_id"].get<std::uint64_t>(), 20000);
+  const auto result = expect_ok(client->call("job.result", {{"job_id", started["job_id"]}}));
+  CHECK(result["state"] == "done");
   REQUIRE(result.contains("pose"));
   const auto error = core::pose_error(T_true, pose_from_json(result["pose"]));
   MESSAGE("register.points: e_t " << error.translation_m << " m, e_r " << error.rotation_rad << " rad");

@@ -282,7 +282,8 @@ void register_registration_job_methods(MethodTable& methods, Services& services,
                 const core::PoseDof dof = read_dof(p);
                 const hal::EdmMode mode = read_edm_mode(p, "mode");
                 if (auto failure = p.finish()) co_return *failure;
-                co_return controller.submit_job("register.points", params, pairs.size(),
+                const std::size_t total = pairs.size();  // before the move below
+                co_return controller.submit_job("register.points", params, total,
                                                 points_body(std::move(pairs), dof, mode, state));
               });
 
