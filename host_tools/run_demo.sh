@@ -41,6 +41,8 @@ step() { printf '\n== %s\n$ tachyctl %s\n' "$1" "${*:2}"; ctl "${@:2}"; }
 step "The instrument" info
 step "Aim at the centre of the corner target (the lab station looks at it at Hz 0)" move 0 90
 step "One reflectorless shot (journalled before it is reported)" measure
+step "A telescope camera image there (a pixel of it can be a corner target: corner --pixel U V)" \
+  snapshot --out "$journal/target.png"
 step "Circular scan (thesis eqn. 6.2) around the target's top-right corner: the shots that straddle the edge show the mixed distances of fig. 5.1" \
   scan circle --center-hz 3.58 --center-v 87.32 --radius 1.5 --points 24
 step "Sample directions measured in slew-time (TSP) order" \
