@@ -5,7 +5,7 @@
 #
 #   host_tools/fuzz.sh [--seconds N] [--runs N] [TARGET...]
 #
-# TARGET is protocol_codec, mesh or profile (default: all three);
+# TARGET is protocol_codec, mesh, profile or geocom_reply (default: all four);
 # daemon_options and daemon_session need -DTACHY_FUZZ_APP=ON (see
 # tests/fuzz/CMakeLists.txt). Each run starts from tests/fuzz/corpus/<target>/
 # in a scratch copy, so the repository's corpus only changes by hand: add a
@@ -26,7 +26,7 @@ while [[ $# -gt 0 ]]; do
     *) targets+=("$1"); shift ;;
   esac
 done
-[[ ${#targets[@]} -gt 0 ]] || targets=(protocol_codec mesh profile)
+[[ ${#targets[@]} -gt 0 ]] || targets=(protocol_codec mesh profile geocom_reply)
 
 command -v clang++ >/dev/null || { echo "fuzz.sh: clang++ is missing (host_tools/setup.sh installs it)" >&2; exit 2; }
 cmake --preset fuzz >/dev/null

@@ -17,6 +17,7 @@ endfunction()
 tachy_fuzz_target(protocol_codec tachy::protocol)
 tachy_fuzz_target(mesh tachy::mesh_io)
 tachy_fuzz_target(profile tachy::sim_hal)
+tachy_fuzz_target(geocom_reply tachy::geocom_codec)
 # The daemon's own targets need tachy::app (Asio coroutines) to build with
 # clang 14 against libstdc++ 12, which has not been verified yet: opt in.
 option(TACHY_FUZZ_APP "Also build the fuzz targets that link tachy::app (config file, whole session)" OFF)

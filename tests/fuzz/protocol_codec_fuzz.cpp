@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // The protocol codec on arbitrary bytes: NDJSON framing in arbitrary chunks,
 // then JSON-RPC parsing of every line, then serialising what the daemon would
-// answer. Nothing may crash, throw or grow without bound.
+// answer; and the base64 decoder of cad.upload. Nothing may crash, throw or
+// grow without bound.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -9,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "tachy/protocol/base64.hpp"
 #include "tachy/protocol/json_rpc.hpp"
 #include "tachy/protocol/line_framer.hpp"
 
@@ -59,5 +61,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     check(framer.buffered_bytes() <= max_line + 1);
   }
   if (auto last = framer.finish()) handle(*last);
+
+  // cad.upload's payload: strict base64 has one spelling per byte string, so
+  // whatever decodes encodes back to exactly the same text.
+  const auto decoded = tachy::protocol::base64_decode(bytes);
+  if (const auto* plain = std::get_if<std::string>(&decoded)) check(tachy::protocol::base64_encode(*plain) == bytes);
   return 0;
 }
