@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "tachy/core/tsp.hpp"
+#include "tachy/core/tsp_reference.hpp"
 #include "tachy/geometry/angles.hpp"
 #include "tachy/geometry/spherical.hpp"
 
@@ -59,42 +60,6 @@ TspCostMatrix random_instance(std::size_t n, int kind, std::uint64_t seed) {
   return costs;
 }
 
-// Reference: first-improvement 2-opt on the open path from random orders,
-// best of `restarts` (the same reference the unit tests use).
-double best_random_restart_two_opt(const TspCostMatrix& costs, int restarts, std::uint64_t seed) {
-  const std::size_t n = costs.target_count();
-  const std::size_t end = n + 1;
-  const auto edge = [&](std::size_t a, std::size_t b) { return b == end ? 0.0 : costs(a, b); };
-  std::mt19937_64 rng(seed);
-  double best = std::numeric_limits<double>::infinity();
-  std::vector<std::size_t> path(n + 2);
-  for (int restart = 0; restart < restarts; ++restart) {
-    path.front() = 0;
-    std::iota(path.begin() + 1, path.end() - 1, std::size_t{1});
-    path.back() = end;
-    std::shuffle(path.begin() + 1, path.end() - 1, rng);
-    bool improved = true;
-    while (improved) {
-      improved = false;
-      for (std::size_t i = 1; i < n; ++i) {
-        for (std::size_t j = i + 1; j <= n; ++j) {
-          const double gain = edge(path[i - 1], path[i]) + edge(path[j], path[j + 1]) -
-                              edge(path[i - 1], path[j]) - edge(path[i], path[j + 1]);
-          if (gain > 1e-12) {
-            std::reverse(path.begin() + static_cast<std::ptrdiff_t>(i),
-                         path.begin() + static_cast<std::ptrdiff_t>(j + 1));
-            improved = true;
-          }
-        }
-      }
-    }
-    std::vector<std::size_t> order;
-    for (std::size_t k = 1; k <= n; ++k) order.push_back(path[k] - 1);
-    best = std::min(best, tachy::core::tsp_path_cost(costs, order));
-  }
-  return best;
-}
-
 void BM_TspSolve(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
   const int kind = static_cast<int>(state.range(1));
@@ -108,7 +73,7 @@ void BM_TspSolve(benchmark::State& state) {
   }
   const double cost = result.cost;
   const auto started = std::chrono::steady_clock::now();
-  const double reference = best_random_restart_two_opt(costs, 100, 1000 + n);
+  const double reference = tachy::core::best_random_restart_two_opt(costs, 100, 1000 + n);
   const double reference_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   state.counters["gap"] = cost / reference - 1.0;
   state.counters["reference_ms"] = reference_s * 1e3;

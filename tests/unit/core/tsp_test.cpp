@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tachy/core/tsp.hpp"
+#include "tachy/core/tsp_reference.hpp"
 
 #include <doctest/doctest.h>
 
@@ -87,44 +88,6 @@ double brute_force_optimum(const TspCostMatrix& costs) {
   do {
     best = std::min(best, core::tsp_path_cost(costs, order));
   } while (std::next_permutation(order.begin(), order.end()));
-  return best;
-}
-
-// The reference of the quality tests: plain first-improvement 2-opt on the
-// open path from a random order, restarted `restarts` times with a fixed
-// seed; the best final cost. Gains use the symmetric four-edge formula, so
-// this is only meaningful on (numerically) symmetric costs.
-double best_random_restart_two_opt(const TspCostMatrix& costs, int restarts, std::uint64_t seed) {
-  const std::size_t n = costs.target_count();
-  const std::size_t end = n + 1;
-  const auto edge = [&](std::size_t a, std::size_t b) { return b == end ? 0.0 : costs(a, b); };
-  std::mt19937_64 rng(seed);
-  double best = std::numeric_limits<double>::infinity();
-  std::vector<std::size_t> path(n + 2);
-  for (int restart = 0; restart < restarts; ++restart) {
-    path.front() = 0;
-    std::iota(path.begin() + 1, path.end() - 1, std::size_t{1});
-    path.back() = end;
-    std::shuffle(path.begin() + 1, path.end() - 1, rng);
-    bool improved = true;
-    while (improved) {
-      improved = false;
-      for (std::size_t i = 1; i < n; ++i) {
-        for (std::size_t j = i + 1; j <= n; ++j) {
-          const double gain = edge(path[i - 1], path[i]) + edge(path[j], path[j + 1]) -
-                              edge(path[i - 1], path[j]) - edge(path[i], path[j + 1]);
-          if (gain > 1e-12) {
-            std::reverse(path.begin() + static_cast<std::ptrdiff_t>(i),
-                         path.begin() + static_cast<std::ptrdiff_t>(j + 1));
-            improved = true;
-          }
-        }
-      }
-    }
-    std::vector<std::size_t> order;
-    for (std::size_t k = 1; k <= n; ++k) order.push_back(path[k] - 1);
-    best = std::min(best, core::tsp_path_cost(costs, order));
-  }
   return best;
 }
 
@@ -225,7 +188,7 @@ TEST_CASE("heuristic is within 2 percent of the best of 100 random-restart 2-opt
       const auto solved = core::solve_tsp(costs);
       check_consistent(costs, solved);
       CHECK(solved.method == TspMethod::kHeuristic);
-      const double reference = best_random_restart_two_opt(costs, 100, seed);
+      const double reference = core::best_random_restart_two_opt(costs, 100, seed);
       CAPTURE(solved.cost / reference);
       CHECK(solved.cost <= 1.02 * reference);
       // Plain local search alone (no kicks) keeps a weaker guarantee.
