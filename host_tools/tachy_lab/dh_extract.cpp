@@ -17,6 +17,7 @@
 #include <string>
 
 #include "lab_command.hpp"
+#include "study_runner.hpp"
 #include "tachy/core/calibration_procedure.hpp"
 #include "tachy/geometry/angles.hpp"
 #include "tachy/geometry/rotations.hpp"
@@ -48,17 +49,6 @@ std::vector<geometry::JointAngles> ground_truth_grid() {
     }
   }
   return out;
-}
-
-/// One synchronous operation on the simulator.
-template <typename T, typename Start>
-hal::Result<T> run_op(boost::asio::io_context& io, Start start) {
-  std::unique_ptr<hal::Result<T>> out;
-  start([&](hal::Result<T> r) { out = std::make_unique<hal::Result<T>>(std::move(r)); });
-  io.restart();
-  io.run();
-  if (!out) throw std::runtime_error("the simulated instrument did not complete an operation");
-  return std::move(*out);
 }
 
 nlohmann::json error_json(const core::ToolErrors& e) {
@@ -108,7 +98,7 @@ int run(const Options& options) {
   plan.cross_validation_v_steps = 9;    // 15° in θ over [10°, 130°]
   core::CalibrationProcedure procedure(plan, api.camera());
   while (auto request = procedure.next()) {
-    const auto moved = run_op<hal::MoveResult>(io, [&](auto h) {
+    const auto moved = wait_for<hal::MoveResult>(io, [&](auto h) {
       instrument.async_move_to(request->command.phi_rad, request->command.theta_rad, 60s, std::move(h));
     });
     if (!moved) throw std::runtime_error("move failed: " + moved.error().message);

@@ -1,20 +1,24 @@
 // SPDX-License-Identifier: Apache-2.0
 // What the Monte-Carlo studies share: deterministic shards (--shard i/n, so a
-// large study can be spread over machines and merged), per-test seeds, and
-// running the tests on a few worker threads, each with its own simulator.
+// large study can be spread over machines and merged), per-test seeds,
+// running the tests on a few worker threads, each with its own simulator, and
+// waiting for one simulator operation at a time.
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <boost/asio/io_context.hpp>
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <exception>
 #include <functional>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "tachy/hal/result.hpp"
 #include "tachy/sim/noise_model.hpp"
 
 namespace tachy::lab {
@@ -48,6 +52,18 @@ inline Shard parse_shard(const std::string& text) {
 /// A seed for test `b` of stream `a`, independent of shard and thread count.
 inline std::uint64_t mix_seed(std::uint64_t a, std::uint64_t b) {
   return sim::splitmix64_mix(a ^ sim::splitmix64_mix(b + 0x9e37));
+}
+
+/// Waits for one HAL completion on a private io_context: the simulator in
+/// instant mode posts its completion, and run() returns once it was handled.
+template <typename T, typename Start>
+hal::Result<T> wait_for(boost::asio::io_context& io, Start&& start) {
+  std::optional<hal::Result<T>> out;
+  start([&out](hal::Result<T> r) { out.emplace(std::move(r)); });
+  io.restart();
+  io.run();
+  if (!out) throw std::logic_error("simulator did not complete an operation");
+  return std::move(*out);
 }
 
 /// Runs `work(worker, workers)` on `threads` threads (at least one) and

@@ -122,18 +122,6 @@ struct Outcome {
 };
 
 
-/// Waits for one HAL completion on a private io_context: the simulator in
-/// instant mode posts its completion, and run() returns once it was handled.
-template <typename T, typename Start>
-hal::Result<T> wait_for(boost::asio::io_context& io, Start&& start) {
-  std::optional<hal::Result<T>> out;
-  start([&out](hal::Result<T> r) { out.emplace(std::move(r)); });
-  io.restart();
-  io.run();
-  if (!out) throw std::logic_error("simulator did not complete an operation");
-  return std::move(*out);
-}
-
 sim::InstrumentProfile study_profile(std::size_t noise) {
   sim::InstrumentProfile p = sim::builtin_profile("thesis-mcs");
   p.angles.sensor_sigma_rad = 0.0;  // Table 5.2: angle sensors noise-free in n1 and n2

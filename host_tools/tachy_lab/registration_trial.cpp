@@ -1,0 +1,190 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "registration_trial.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include "study_runner.hpp"
+#include "tachy/geometry/ray.hpp"
+#include "tachy/sim/instrument_profile.hpp"
+#include "tachy/sim/scene_raycaster.hpp"
+#include "tachy/sim/sim_instrument.hpp"
+
+namespace tachy::lab {
+namespace {
+
+using Eigen::Vector3d;
+using sim::scenes::AsBuilt;
+
+constexpr double kCornerFootprint_m = 0.35;
+constexpr std::size_t kCornerAttempts = 2;
+
+/// Move and shoot; nullopt for no target, an exception for anything else.
+std::optional<core::MeasuredPoint> shoot(sim::SimInstrument& inst, boost::asio::io_context& io,
+                                         const core::Direction& d) {
+  const hal::Timeout timeout{std::chrono::seconds(60)};
+  auto moved = wait_for<hal::MoveResult>(
+      io, [&](auto h) { inst.async_move_to(d.hz_rad, d.v_rad, timeout, std::move(h)); });
+  if (!moved) throw std::runtime_error("move failed: " + moved.error().message);
+  auto shot = wait_for<hal::Measurement>(
+      io, [&](auto h) { inst.async_measure(hal::EdmMode::standard, timeout, std::move(h)); });
+  if (!shot) {
+    if (shot.error().code == hal::ErrorCode::no_target) return std::nullopt;
+    throw std::runtime_error("measure failed: " + shot.error().message);
+  }
+  return core::measured_point(shot->hz_rad, shot->v_rad, shot->distance_m);
+}
+
+/// True when the straight line from the station to p meets no CAD surface
+/// before p (the user can see the corner).
+bool visible(const core::CadModel& cad, const Vector3d& from, const Vector3d& p) {
+  const Vector3d towards = p - from;
+  const Vector3d inside = p - 0.02 * towards.normalized();  // stop short of the corner itself
+  return !cad.bvh().occluded(geometry::make_segment_ray(from, inside));
+}
+
+// Accumulates the wall time of the calls it wraps.
+class ComputeTimer {
+ public:
+  template <class F>
+  auto operator()(F&& f) {
+    const auto started = std::chrono::steady_clock::now();
+    struct Stop {
+      ComputeTimer& timer;
+      std::chrono::steady_clock::time_point started;
+      ~Stop() { timer.total_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); }
+    } stop{*this, started};
+    return f();
+  }
+  double total_s = 0.0;
+};
+
+}  // namespace
+
+TestOutcome run_registration_trial(const RegistrationTrialSpec& opt, TrialInit init, AsBuilt variant,
+                                   std::size_t noise, std::size_t test, boost::asio::io_context& io) {
+  const std::size_t set_init = init == TrialInit::point_pairs ? 0 : 1;
+  ComputeTimer timed;
+  TestOutcome out;
+  const auto spec = sim::scenes::make_room_spec(mix_seed(opt.seed, test));
+  auto scene = std::make_shared<const sim::Scene>(sim::scenes::make_room_scene(spec, variant));
+  auto cad_built = core::CadModel::build(*scene->cad_mesh, "room CAD");
+  const auto cad = std::get<std::shared_ptr<const core::CadModel>>(cad_built);
+  const sim::InstrumentProfile profile = sim::builtin_profile(noise == 0 ? "ideal" : "thesis-mcs");
+  sim::SimOptions so;
+  so.seed = mix_seed(mix_seed(opt.seed, 77 + set_init * 8 + static_cast<std::size_t>(variant) * 2 + noise), test);
+  sim::SimInstrument inst(io.get_executor(), scene, profile, so);
+  const Eigen::Isometry3d T_true = sim::world_from_instrument(inst.true_station());
+  const Vector3d station = T_true.translation();
+  const auto t0 = inst.clock().now();
+  const auto dof = core::pose_dof_from_string(opt.dof).value_or(core::PoseDof::k6);
+
+  // The room's corners the user can see, ceiling first, in a seeded order.
+  std::vector<Vector3d> ceiling, floor;
+  for (const auto& c : scene->corners) {
+    if (c.name.rfind("corner_", 0) != 0 || !visible(*cad, station, c.p_world)) continue;
+    (c.name.find("ceiling") != std::string::npos ? ceiling : floor).push_back(c.p_world);
+  }
+  std::mt19937_64 rng(mix_seed(opt.seed, 5000 + test));
+  std::shuffle(ceiling.begin(), ceiling.end(), rng);
+  std::shuffle(floor.begin(), floor.end(), rng);
+
+  Eigen::Isometry3d T_init;
+  core::Direction pointing{};
+  if (set_init == 0) {
+    std::vector<Vector3d> targets = ceiling;
+    targets.insert(targets.end(), floor.begin(), floor.end());
+    if (targets.size() < 3) {
+      out.failure = "fewer than three visible corners";
+      return out;
+    }
+    targets.resize(3);
+    std::vector<Vector3d> measured, cad_points;
+    for (const auto& p : targets) {
+      pointing = core::direction_to(T_true, p);
+      const auto shot = shoot(inst, io, pointing);
+      if (!shot) continue;
+      measured.push_back(shot->p_instrument);
+      cad_points.push_back(p);
+    }
+    auto pose = timed([&] { return core::pose_from_point_pairs(measured, cad_points, dof); });
+    if (auto* e = std::get_if<core::RegistrationError>(&pose)) {
+      out.failure = e->code;
+      return out;
+    }
+    T_init = std::get<core::PoseEstimate>(pose).T_cad_instrument;
+  } else {
+    if (ceiling.empty()) {
+      out.failure = "no visible ceiling corner";
+      return out;
+    }
+    // A user whose scan found no corner (not_a_corner: a pillar hid one of
+    // its walls) tries the next visible ceiling corner, at most kCornerAttempts.
+    std::optional<core::CornerRegistration> registered;
+    for (std::size_t attempt = 0; attempt < std::min(kCornerAttempts, ceiling.size()) && !registered; ++attempt) {
+      const Vector3d corner = ceiling[attempt];
+      core::CornerProcedureOptions co;
+      co.dof = dof;
+      co.radius_rad = std::clamp(kCornerFootprint_m / (corner - station).norm(), 0.02, 0.15);
+      auto created = timed([&] {
+        return core::CornerProcedure::create(cad, core::CornerByVertex{corner}, core::direction_to(T_true, corner), co);
+      });
+      if (auto* e = std::get_if<core::RegistrationError>(&created)) {
+        out.failure = e->code;
+        return out;
+      }
+      auto& procedure = std::get<core::CornerProcedure>(created);
+      while (auto d = timed([&] { return procedure.next(); })) {
+        pointing = *d;
+        const auto shot = shoot(inst, io, *d);
+        timed([&] { procedure.record(shot); });
+      }
+      auto result = timed([&] { return procedure.finish(); });
+      if (auto* e = std::get_if<core::RegistrationError>(&result)) {
+        out.failure = e->code;
+        if (e->code != "not_a_corner") return out;
+        ++out.corner_retries;
+        continue;
+      }
+      registered = std::get<core::CornerRegistration>(result);
+      out.failure.clear();
+    }
+    if (!registered) return out;
+    T_init = registered->pose.T_cad_instrument;
+  }
+  out.init = core::pose_error(T_true, T_init);
+  out.has_init = true;
+  out.init_ok = out.init.translation_m < kSuccessTranslation_m;
+
+  core::RefineProcedureOptions ro;
+  ro.sampling.samples = opt.samples;
+  ro.sampling.seed = mix_seed(opt.seed, 9000 + test);
+  ro.icp.dof = dof;
+  auto refine = timed([&] { return core::RefineProcedure::create(cad, T_init, pointing, profile.servo, ro); });
+  if (auto* e = std::get_if<core::RegistrationError>(&refine)) {
+    out.failure = "refine: " + e->code;
+    return out;
+  }
+  auto& rp = std::get<core::RefineProcedure>(refine);
+  while (auto d = timed([&] { return rp.next(); })) {
+    const auto shot = shoot(inst, io, *d);
+    timed([&] { rp.record(shot); });
+  }
+  auto fine = timed([&] { return rp.finish(); });
+  out.instrument_time_s = std::chrono::duration<double>(inst.clock().now() - t0).count();
+  out.compute_s = timed.total_s;
+  if (auto* e = std::get_if<core::RegistrationError>(&fine)) {
+    out.failure = "icp: " + e->code;
+    return out;
+  }
+  out.icp = core::pose_error(T_true, std::get<core::RefineRegistration>(fine).icp.T_cad_instrument);
+  out.icp_ok = true;
+  return out;
+}
+
+}  // namespace tachy::lab
