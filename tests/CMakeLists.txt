@@ -71,6 +71,8 @@ if(NOT CMAKE_CROSSCOMPILING)
     target_compile_definitions(system_${stem} PRIVATE TACHY_TACHYD_PATH="$<TARGET_FILE:tachyd>")
     add_dependencies(system_${stem} tachyd)
   endforeach()
+  target_compile_definitions(system_tachy_lab_bench_test PRIVATE TACHY_LAB_PATH="$<TARGET_FILE:tachy-lab>")
+  add_dependencies(system_tachy_lab_bench_test tachy-lab)
 endif()
 
 # Smoke tests of tachy-lab's simulation-uncertainty subcommands (issue #11):

@@ -1,0 +1,229 @@
+// SPDX-License-Identifier: Apache-2.0
+// Protocol round trips over loopback: system.ping (answered at once) and
+// instrument.angles (a reading from the simulated instrument through the
+// controller) with 1 and with 64 concurrent clients, against an in-process
+// tachyd on the simulated instrument. Baseline: the same clients against a
+// bare NDJSON responder (read a line, write a line) — what TCP on loopback
+// and the client itself cost. The clients run as coroutines on one thread,
+// each keeping one request in flight. The instrument serves one reading at a
+// time: concurrent instrument.angles calls are answered `busy`, which is
+// counted (notes) and left out of the latencies.
+#include <boost/asio/co_spawn.hpp>
+#include <boost/asio/detached.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/asio/read_until.hpp>
+#include <boost/asio/use_awaitable.hpp>
+#include <boost/asio/write.hpp>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <future>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <unistd.h>
+#include <vector>
+
+#include "bench_report.hpp"
+#include "tachy/app/daemon.hpp"
+
+namespace tachy::lab {
+namespace {
+
+namespace asio = boost::asio;
+using asio::ip::tcp;
+using Clock = std::chrono::steady_clock;
+
+constexpr std::size_t kWarmupRequests = 5;  // per client, not recorded (connection set-up, first allocations)
+constexpr auto kRunTimeout = std::chrono::seconds(120);
+
+/// A server on its own thread and io_context; stopped and joined on destruction.
+class ServerThread {
+ public:
+  template <typename Start>
+  explicit ServerThread(Start start) {
+    std::promise<std::uint16_t> port;
+    auto ready = port.get_future();
+    thread_ = std::thread([this, start, &port] {
+      try {
+        port.set_value(start(io_));
+      } catch (...) {
+        port.set_exception(std::current_exception());
+        return;
+      }
+      io_.run();
+    });
+    try {
+      port_ = ready.get();
+    } catch (...) {
+      thread_.join();
+      throw;
+    }
+  }
+  ~ServerThread() { join(); }
+  /// Stops the io_context and waits for the thread; the io_context itself
+  /// lives on until destruction, so objects using it can go first.
+  void join() {
+    if (!thread_.joinable()) return;
+    io_.stop();
+    thread_.join();
+  }
+  std::uint16_t port() const { return port_; }
+  asio::io_context& io() { return io_; }
+
+ private:
+  asio::io_context io_;
+  std::thread thread_;
+  std::uint16_t port_ = 0;
+};
+
+asio::awaitable<void> respond_lines(tcp::socket socket) {
+  std::string buffer;
+  const std::string reply = R"({"id":1,"jsonrpc":"2.0","result":{"pong":true}})" "\n";
+  for (;;) {
+    const std::size_t n = co_await asio::async_read_until(socket, asio::dynamic_buffer(buffer), '\n', asio::use_awaitable);
+    buffer.erase(0, n);
+    co_await asio::async_write(socket, asio::buffer(reply), asio::use_awaitable);
+  }
+}
+
+asio::awaitable<void> accept_lines(std::shared_ptr<tcp::acceptor> acceptor) {
+  for (;;) {
+    tcp::socket socket = co_await acceptor->async_accept(asio::use_awaitable);
+    socket.set_option(tcp::no_delay(true));
+    asio::co_spawn(acceptor->get_executor(), respond_lines(std::move(socket)), asio::detached);
+  }
+}
+
+struct ClientStats {
+  std::vector<double> latencies_s;
+  std::size_t errors = 0;
+};
+
+asio::awaitable<void> client(std::uint16_t port, std::string method, std::size_t requests, ClientStats& stats) {
+  tcp::socket socket(co_await asio::this_coro::executor);
+  co_await socket.async_connect({asio::ip::make_address("127.0.0.1"), port}, asio::use_awaitable);
+  socket.set_option(tcp::no_delay(true));
+  std::string buffer;
+  for (std::size_t k = 0; k < requests + kWarmupRequests; ++k) {
+    const std::string line = fmt::format(R"({{"jsonrpc":"2.0","id":{},"method":"{}"}})" "\n", k + 1, method);
+    const auto sent = Clock::now();
+    co_await asio::async_write(socket, asio::buffer(line), asio::use_awaitable);
+    const std::size_t n = co_await asio::async_read_until(socket, asio::dynamic_buffer(buffer), '\n', asio::use_awaitable);
+    const double latency_s = std::chrono::duration<double>(Clock::now() - sent).count();
+    // An error answer (busy: another client's reading occupies the
+    // instrument) is counted, not timed: the figures are round trips that
+    // delivered what was asked for.
+    const bool error = buffer.find("\"error\":") < n;
+    buffer.erase(0, n);
+    if (k < kWarmupRequests) continue;
+    if (error) {
+      ++stats.errors;
+    } else {
+      stats.latencies_s.push_back(latency_s);
+    }
+  }
+}
+
+struct RunResult {
+  std::vector<double> latencies_s;  ///< of the successful answers, sorted
+  std::size_t errors = 0;
+  double wall_s = 0.0;
+  double percentile(double p) const {
+    const auto i = static_cast<std::size_t>(p * static_cast<double>(latencies_s.size() - 1) + 0.5);
+    return latencies_s[std::min(i, latencies_s.size() - 1)];
+  }
+  /// Successful answers per second.
+  double throughput() const { return static_cast<double>(latencies_s.size()) / wall_s; }
+};
+
+RunResult run_clients(std::uint16_t port, const std::string& method, std::size_t clients, std::size_t requests) {
+  asio::io_context io;
+  std::vector<ClientStats> stats(clients);
+  std::exception_ptr failure;
+  std::size_t done = 0;
+  const auto started = Clock::now();
+  for (auto& s : stats) {
+    asio::co_spawn(io, client(port, method, requests, s), [&](std::exception_ptr e) {
+      if (e && !failure) failure = e;
+      ++done;
+    });
+  }
+  io.run_for(kRunTimeout);
+  RunResult result;
+  result.wall_s = std::chrono::duration<double>(Clock::now() - started).count();
+  if (failure) std::rethrow_exception(failure);
+  if (done != clients) throw std::runtime_error(fmt::format("bench: {} clients of {} did not finish within {} s", clients - done, clients, kRunTimeout.count()));
+  for (const auto& s : stats) {
+    result.latencies_s.insert(result.latencies_s.end(), s.latencies_s.begin(), s.latencies_s.end());
+    result.errors += s.errors;
+  }
+  if (result.latencies_s.empty()) throw std::runtime_error("bench: no " + method + " call succeeded");
+  std::sort(result.latencies_s.begin(), result.latencies_s.end());
+  return result;
+}
+
+}  // namespace
+
+void bench_protocol(BenchReport& report, const BenchSettings& settings) {
+  const std::filesystem::path journal =
+      std::filesystem::temp_directory_path() / fmt::format("tachy-bench-{}", ::getpid());
+  std::unique_ptr<app::Daemon> daemon;
+  {
+    ServerThread tachyd([&](asio::io_context& io) -> std::uint16_t {
+      app::DaemonOptions options;
+      options.listen = {"127.0.0.1", 0};
+      options.journal_dir = journal.string();
+      auto created = app::Daemon::create(io, options);
+      if (auto* error = std::get_if<std::string>(&created)) throw std::runtime_error("tachyd: " + *error);
+      daemon = std::move(std::get<std::unique_ptr<app::Daemon>>(created));
+      daemon->start();
+      return daemon->port();
+    });
+    ServerThread responder([](asio::io_context& io) -> std::uint16_t {
+      auto acceptor = std::make_shared<tcp::acceptor>(io, tcp::endpoint{asio::ip::make_address("127.0.0.1"), 0});
+      asio::co_spawn(io, accept_lines(acceptor), asio::detached);
+      return acceptor->local_endpoint().port();
+    });
+
+    const std::size_t single = settings.quick ? 200 : 3000;
+    const std::size_t each_of_64 = settings.quick ? 10 : 150;
+    for (const char* method : {"system.ping", "instrument.angles"}) {
+      const std::string key = std::string(method) == "system.ping" ? "ping" : "angles";
+      for (const std::size_t clients : {std::size_t{1}, std::size_t{64}}) {
+        const std::size_t requests = clients == 1 ? single : each_of_64;
+        const RunResult base = run_clients(responder.port(), method, clients, requests);
+        const RunResult got = run_clients(tachyd.port(), method, clients, requests);
+        const std::string suffix = fmt::format("{}_client{}", clients, clients == 1 ? "" : "s");
+        const std::string what = fmt::format("bare NDJSON responder, {} client(s)", clients);
+        const std::optional<double> target = clients == 64 ? std::optional<double>(1000.0) : std::nullopt;
+        report.add({fmt::format("protocol.{}.p50.{}", key, suffix), got.percentile(0.50) * 1e6, "us",
+                    base.percentile(0.50) * 1e6, what, std::nullopt, false});
+        report.add({fmt::format("protocol.{}.p99.{}", key, suffix), got.percentile(0.99) * 1e6, "us",
+                    base.percentile(0.99) * 1e6, what, target, false});
+        report.add({fmt::format("protocol.{}.throughput.{}", key, suffix), got.throughput(), "req/s",
+                    base.throughput(), what, std::nullopt, true});
+        report.note(fmt::format("protocol.{}.{}.ok_answers", key, suffix), got.latencies_s.size());
+        report.note(fmt::format("protocol.{}.{}.error_answers", key, suffix), got.errors);
+      }
+    }
+    // The daemon is stopped on its own thread before that thread ends.
+    std::promise<void> stopped;
+    asio::post(tachyd.io(), [&] {
+      daemon->stop();
+      stopped.set_value();
+    });
+    stopped.get_future().wait();
+    tachyd.join();
+    daemon.reset();
+  }
+  std::error_code ignored;
+  std::filesystem::remove_all(journal, ignored);
+}
+
+}  // namespace tachy::lab
