@@ -39,6 +39,18 @@ std::string code_of(const nlohmann::json& response) {
   return response["error"]["data"].value("code", std::string{});
 }
 
+/// Shrinks the output queue per connection (and, when > 0, the kernel's send
+/// buffer) for the connections accepted from now on.
+void set_output_limits(DaemonFixture& daemon, std::size_t max_queued_bytes, int socket_send_buffer_bytes = 0) {
+  daemon.on_daemon([=](app::Daemon& d) {
+    app::SessionLimits limits;
+    limits.max_queued_bytes = max_queued_bytes;
+    limits.socket_send_buffer_bytes = socket_send_buffer_bytes;
+    d.server().set_limits(limits);
+    return 0;
+  });
+}
+
 /// Retries `f` (which answers true once it got what it wanted) while the
 /// daemon catches up with a disconnect; no timing is asserted.
 template <typename F>
@@ -89,13 +101,7 @@ TEST_CASE("a connection beyond the cap is told too_many_clients and closed while
 TEST_CASE("a subscriber that never reads loses events with a count and bounded memory") {
   DaemonFixture daemon;
   constexpr std::size_t kQueueBytes = 64 * 1024;
-  daemon.on_daemon([](app::Daemon& d) {
-    app::SessionLimits limits;
-    limits.max_queued_bytes = kQueueBytes;
-    limits.socket_send_buffer_bytes = 8192;  // the kernel must not absorb the backlog
-    d.server().set_limits(limits);
-    return 0;
-  });
+  set_output_limits(daemon, kQueueBytes, 8192);  // the kernel must not absorb the backlog
   // The sleeper's own receive buffer keeps its kernel default (about 128 KiB
   // before it ever reads): shrinking it on an open connection stalls TCP.
   auto sleeper = daemon.connect();
@@ -351,4 +357,34 @@ TEST_CASE("too many requests in flight are refused each with its own id") {
   CHECK(refused > 0);
   CHECK(refused <= 8);
   CHECK(expect_ok(client->call("system.ping"))["pong"] == true);
+}
+
+TEST_CASE("a batch whose reply outgrows the output queue stops running members and closes") {
+  // A batch is answered with one line, so its reply must fit the output
+  // queue as a whole. Once it cannot, the remaining members must not run (nor
+  // their answers be held): 600 shots at about 300 bytes of answer each pass a
+  // 64 KiB queue after about 220.
+  DaemonFixture daemon;
+  constexpr std::size_t kQueueBytes = 64 * 1024;
+  set_output_limits(daemon, kQueueBytes);
+  auto greedy = daemon.connect();
+  expect_ok(greedy->call("control.acquire"));
+  nlohmann::json batch = nlohmann::json::array();
+  for (int i = 0; i < 600; ++i) batch.push_back({{"jsonrpc", "2.0"}, {"method", "instrument.measure"}, {"id", i}});
+  REQUIRE_FALSE(greedy->send_line(batch.dump()));
+  CHECK(std::holds_alternative<protocol_client::TransportError>(greedy->read_line(10s)));
+
+  auto other = daemon.connect();
+  const auto records = expect_ok(other->call("system.status"))["journal_records"].get<std::size_t>();
+  MESSAGE(records << " of 600 batch members ran before the reply passed " << kQueueBytes << " bytes");
+  CHECK(records > 0);
+  CHECK(records < 400);  // far fewer than all 600: the rest never ran
+  // A batch whose reply fits is answered as before.
+  expect_ok(other->call("control.acquire"));
+  nlohmann::json small = nlohmann::json::array();
+  for (int i = 0; i < 20; ++i) small.push_back({{"jsonrpc", "2.0"}, {"method", "instrument.measure"}, {"id", i}});
+  REQUIRE_FALSE(other->send_line(small.dump()));
+  const auto reply = parse(other->read_line(10s));
+  REQUIRE(reply.is_array());
+  CHECK(reply.size() == 20);
 }
