@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: Apache-2.0
 """Footprint of a running tachyd (issue #13): peak RSS idle, after work on the
-lab scene and with a 1e5-triangle mesh loaded as the scene, and the CPU time
-tachyd spends streaming 50 Hz angles to 32 subscribers, against the same
-window with no subscriber. Linux only (reads /proc/PID/status and stat).
+lab scene, with a 1e5-triangle CAD model loaded (cad.load) and with the same
+mesh as the simulated scene, and the CPU time tachyd spends streaming 50 Hz
+angles to 32 subscribers, against the same window with no subscriber. Linux
+only (reads /proc/PID/status and stat).
 
   host_tools/footprint.py --tachyd build/release/bin/tachyd [--json] [--seconds 10]
 """
@@ -177,10 +178,14 @@ def main():
             out["cpu_32_subscribers_50hz_fraction"] = stream_cpu
             out["angle_events_per_s_received"] = rate
             out["rss_after_streaming_peak_kib"] = daemon.status_kib("VmHWM")
+            mesh = os.path.join(work, "room_1e5.obj")
+            out["mesh_triangles"] = room_obj(mesh)
+            loader = Client(daemon.port)
+            loader.call("control.acquire")
+            out["cad_triangles"] = loader.call("cad.load", {"path": mesh})["triangles"]
+            out["rss_lab_with_1e5_cad_peak_kib"] = daemon.status_kib("VmHWM")
         finally:
             daemon.stop()
-        mesh = os.path.join(work, "room_1e5.obj")
-        out["mesh_triangles"] = room_obj(mesh)
         daemon = Tachyd(args.tachyd, work, ["--scene", mesh])
         try:
             Client(daemon.port).call("system.ping")
