@@ -185,6 +185,22 @@ void bench_protocol(BenchReport& report, const BenchSettings& settings) {
       daemon->start();
       return daemon->port();
     });
+    // Stops the daemon on its own thread and destroys it while its
+    // io_context still exists, on every way out of this scope.
+    struct StopDaemon {
+      ServerThread& thread;
+      std::unique_ptr<app::Daemon>& daemon;
+      ~StopDaemon() {
+        std::promise<void> stopped;
+        asio::post(thread.io(), [&] {
+          daemon->stop();
+          stopped.set_value();
+        });
+        stopped.get_future().wait();
+        thread.join();
+        daemon.reset();
+      }
+    } stop_daemon{tachyd, daemon};
     ServerThread responder([](asio::io_context& io) -> std::uint16_t {
       auto acceptor = std::make_shared<tcp::acceptor>(io, tcp::endpoint{asio::ip::make_address("127.0.0.1"), 0});
       asio::co_spawn(io, accept_lines(acceptor), asio::detached);
@@ -212,15 +228,6 @@ void bench_protocol(BenchReport& report, const BenchSettings& settings) {
         report.note(fmt::format("protocol.{}.{}.error_answers", key, suffix), got.errors);
       }
     }
-    // The daemon is stopped on its own thread before that thread ends.
-    std::promise<void> stopped;
-    asio::post(tachyd.io(), [&] {
-      daemon->stop();
-      stopped.set_value();
-    });
-    stopped.get_future().wait();
-    tachyd.join();
-    daemon.reset();
   }
   std::error_code ignored;
   std::filesystem::remove_all(journal, ignored);
