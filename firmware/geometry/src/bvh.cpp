@@ -6,7 +6,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -34,6 +33,20 @@ constexpr double kRobustFar = 1.0 + 2.0 * kGamma3;
 // aarch64, pairs of scalar operations elsewhere. Lane-wise IEEE arithmetic,
 // exactly as scalar code; a node's kWidth boxes take kWidth / 2 of them.
 using Double2 = double __attribute__((vector_size(16)));
+using Float2 = float __attribute__((vector_size(8)));
+
+// Two consecutive floats, widened to double.
+Double2 widen(const float* lanes) {
+#if defined(__SSE2__)
+  // One 8-byte load and one conversion; the generic form below costs five
+  // instructions on x86-64, where 8-byte vectors have no register class.
+  return _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(lanes))));
+#else
+  Float2 narrow;
+  std::memcpy(&narrow, lanes, sizeof narrow);
+  return __builtin_convertvector(narrow, Double2);
+#endif
+}
 
 Double2 splat(double x) { return Double2{x, x}; }
 
@@ -49,44 +62,11 @@ unsigned overlap_bits(Double2 t0, Double2 t1) {
 #endif
 }
 
-// 2^exponent, built from its bits (exponent within the normal range).
-double grid_step(std::int8_t exponent) {
-  return std::bit_cast<double>(static_cast<std::uint64_t>(exponent + 1023) << 52);
-}
-
-float grid_step_float(std::int8_t exponent) {
-  return std::bit_cast<float>(static_cast<std::uint32_t>(exponent + 127) << 23);
-}
-
-// Four quantised bounds of one node plane as coordinates: lanes 0–1, 2–3.
-struct Plane4 {
-  Double2 low, high;
-};
-
-// q·step + origin is exact in float (see Bvh::Node), so all four lanes are
-// scaled in one float operation each and only then widened; contraction into
-// a fused multiply-add changes nothing.
-Plane4 dequantise(const std::array<std::uint8_t, 4>& q, float origin, float step) {
-#if defined(__SSE2__)
-  std::int32_t packed;
-  std::memcpy(&packed, q.data(), sizeof packed);
-  const __m128i zero = _mm_setzero_si128();
-  const __m128i ints = _mm_unpacklo_epi16(_mm_unpacklo_epi8(_mm_cvtsi32_si128(packed), zero), zero);
-  const __m128 bounds = _mm_add_ps(_mm_mul_ps(_mm_cvtepi32_ps(ints), _mm_set1_ps(step)), _mm_set1_ps(origin));
-  return {_mm_cvtps_pd(bounds), _mm_cvtps_pd(_mm_movehl_ps(bounds, bounds))};
-#else
-  using Float4 = float __attribute__((vector_size(16)));
-  const Float4 lanes{static_cast<float>(q[0]), static_cast<float>(q[1]), static_cast<float>(q[2]),
-                     static_cast<float>(q[3])};
-  const Float4 bounds = lanes * step + origin;
-  return {Double2{bounds[0], bounds[1]}, Double2{bounds[2], bounds[3]}};
-#endif
-}
-
 // The ray in the local frame as the slab test needs it, each value in both
 // lanes. For a zero direction component the inverse is ±∞; a ray lying in a
 // slab's boundary plane then yields 0·∞ = NaN, which the comparisons below
-// ignore (the ray is inside). Unused slots are masked out by Node::used.
+// ignore (the ray is inside). |direction| ≤ 1 keeps every inverse non-zero,
+// so an unused slot's box (+∞, −∞) gives +∞ entry and −∞ exit: never a hit.
 struct SlabRay {
   std::array<Double2, 3> origin;
   std::array<Double2, 3> inv_direction;
@@ -109,30 +89,26 @@ struct SlabRay {
 
   /// Which of the node's child boxes the ray overlaps within [t_min_m,
   /// t_max_m] (bit c for child c), and their entry distances.
-  template <typename Node>
-  unsigned hits(const Node& node, double t_max_m, std::array<double, 4>& t_entry_m) const {
-    static_assert(std::tuple_size_v<decltype(node.offset)> == 4, "two lane pairs per node");
-    Double2 t0_low = splat(t_min_m);
-    Double2 t0_high = t0_low;
-    Double2 t1_low = splat(t_max_m);
-    Double2 t1_high = t1_low;
-    for (int i = 0; i < 3; ++i) {
-      const float step = grid_step_float(node.exponent[i]);
-      const Plane4 near = dequantise(node.quantised[near_side[i]][i], node.origin[i], step);
-      const Plane4 far = dequantise(node.quantised[1 - near_side[i]][i], node.origin[i], step);
-      const Double2 near_low = (near.low - origin[i]) * inv_direction[i];
-      const Double2 near_high = (near.high - origin[i]) * inv_direction[i];
-      const Double2 far_low = (far.low - origin[i]) * inv_direction_far[i];
-      const Double2 far_high = (far.high - origin[i]) * inv_direction_far[i];
-      // Written so that a NaN operand leaves t0/t1 unchanged.
-      t0_low = near_low > t0_low ? near_low : t0_low;
-      t0_high = near_high > t0_high ? near_high : t0_high;
-      t1_low = far_low < t1_low ? far_low : t1_low;
-      t1_high = far_high < t1_high ? far_high : t1_high;
+  template <typename Node, std::size_t kLanes>
+  unsigned hits(const Node& node, double t_max_m, std::array<double, kLanes>& t_entry_m) const {
+    static_assert(kLanes % 2 == 0, "boxes are tested two at a time");
+    unsigned mask = 0;
+    for (std::size_t half = 0; half < kLanes / 2; ++half) {
+      Double2 t0 = splat(t_min_m);
+      Double2 t1 = splat(t_max_m);
+      for (int i = 0; i < 3; ++i) {
+        const Double2 t_near =
+            (widen(&node.bounds[near_side[i]][i][2 * half]) - origin[i]) * inv_direction[i];
+        const Double2 t_far =
+            (widen(&node.bounds[1 - near_side[i]][i][2 * half]) - origin[i]) * inv_direction_far[i];
+        // Written so that a NaN operand leaves t0/t1 unchanged.
+        t0 = t_near > t0 ? t_near : t0;
+        t1 = t_far < t1 ? t_far : t1;
+      }
+      std::memcpy(&t_entry_m[2 * half], &t0, sizeof t0);
+      mask |= overlap_bits(t0, t1) << (2 * half);
     }
-    std::memcpy(&t_entry_m[0], &t0_low, sizeof t0_low);
-    std::memcpy(&t_entry_m[2], &t0_high, sizeof t0_high);
-    return (overlap_bits(t0_low, t1_low) | (overlap_bits(t0_high, t1_high) << 2)) & node.used;
+    return mask;
   }
 };
 
@@ -157,10 +133,6 @@ void sort_nearest_first(std::array<Pending, kLanes>& items, int n) {
 
 }  // namespace
 
-double Bvh::Node::bound(int side, int axis, int c) const {
-  return double{origin[axis]} + static_cast<double>(quantised[side][axis][c]) * grid_step(exponent[axis]);
-}
-
 template <bool kAnyHit>
 std::optional<RayHit> Bvh::traverse(const Ray& ray) const {
   if (nodes_.empty()) return std::nullopt;
@@ -173,7 +145,7 @@ std::optional<RayHit> Bvh::traverse(const Ray& ray) const {
   TriangleHit best_hit;
 
   // At most kWidth − 1 entries per level of the current path.
-  std::array<Pending, kWidth*(kMaxDepth + kMaxSplitDepth)> stack;
+  std::array<Pending, kWidth * kMaxDepth> stack;
   int top = 0;
   Pending current{0, 0, ray.t_min_m};  // the root
   std::array<double, kWidth> t_entry_m{};
@@ -249,7 +221,7 @@ std::optional<MeshClosestPoint> Bvh::closest_point(const Eigen::Vector3d& p_mesh
   std::uint32_t best_id = kNoTriangle;  // mesh index; larger than any real one
   Eigen::Vector3d best_point = Eigen::Vector3d::Zero();
 
-  std::array<Pending, kWidth*(kMaxDepth + kMaxSplitDepth)> stack;
+  std::array<Pending, kWidth * kMaxDepth> stack;
   int top = 0;
   Pending current{0, 0, 0.0};  // the root
   std::array<Pending, kWidth> near{};
@@ -263,8 +235,8 @@ std::optional<MeshClosestPoint> Bvh::closest_point(const Eigen::Vector3d& p_mesh
         if (node.count[c] == kEmptySlot) continue;
         double d2 = 0.0;
         for (int i = 0; i < 3; ++i) {
-          const double below = node.bound(0, i, c) - p_local[i];
-          const double above = p_local[i] - node.bound(1, i, c);
+          const double below = double{node.bounds[0][i][c]} - p_local[i];
+          const double above = p_local[i] - double{node.bounds[1][i][c]};
           const double d = std::max({below, above, 0.0});
           d2 += d * d;
         }

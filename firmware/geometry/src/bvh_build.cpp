@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <optional>
 #include <stdexcept>
 
 #include "bvh_sah_build.hpp"
@@ -45,48 +44,16 @@ double half_area(const Box& box) {
   return dx * dy + dy * dz + dz * dx;
 }
 
-// A mesh larger than this cannot have its boxes quantised (the grid steps
-// and origins must stay within float range).
-constexpr double kMaxHalfExtent_m = 1e30;
-
-// Grid steps 2^e are kept in [2^kMinExponent, 2^kMaxExponent]: normal doubles
-// and floats, and small enough integers for Node::exponent.
-constexpr int kMinExponent = -120;
-constexpr int kMaxExponent = 119;
-
-// Splits every leaf longer than max_count into a subtree of leaves with the
-// same box (the SAH build exceeds the leaf size only at its depth limit).
-void split_long_leaves(std::vector<SahNode>& binary, std::uint32_t max_count) {
-  for (std::size_t i = 0; i < binary.size(); ++i) {
-    const SahNode leaf = binary[i];
-    if (leaf.count <= max_count) continue;
-    const std::uint32_t half = leaf.count / 2;
-    binary[i] = {leaf.box, static_cast<std::uint32_t>(binary.size()), 0};
-    binary.push_back({leaf.box, leaf.offset, half});
-    binary.push_back({leaf.box, leaf.offset + half, leaf.count - half});
-  }
+// Nearest float at or below (above) x, so that a float box contains the
+// double box it stands for.
+float float_at_or_below(double x) {
+  if (x < -std::numeric_limits<float>::max()) return -std::numeric_limits<float>::infinity();
+  if (x > std::numeric_limits<float>::max()) return std::numeric_limits<float>::max();
+  const auto f = static_cast<float>(x);
+  return static_cast<double>(f) > x ? std::nextafter(f, -std::numeric_limits<float>::infinity()) : f;
 }
 
-// Quantised bounds of one axis for the given grid, rounded outwards and
-// checked exactly; nothing when a bound does not fit the 8-bit range.
-struct AxisGrid {
-  double origin;
-  double step;
-};
-
-std::optional<std::uint8_t> quantise_below(double x, const AxisGrid& grid) {
-  double q = std::clamp(std::floor((x - grid.origin) / grid.step), 0.0, 255.0);
-  while (q > 0.0 && grid.origin + q * grid.step > x) q -= 1.0;
-  if (!(grid.origin + q * grid.step <= x)) return std::nullopt;
-  return static_cast<std::uint8_t>(q);
-}
-
-std::optional<std::uint8_t> quantise_above(double x, const AxisGrid& grid) {
-  double q = std::clamp(std::ceil((x - grid.origin) / grid.step), 0.0, 255.0);
-  while (q < 255.0 && grid.origin + q * grid.step < x) q += 1.0;
-  if (!(grid.origin + q * grid.step >= x)) return std::nullopt;
-  return static_cast<std::uint8_t>(q);
-}
+float float_at_or_above(double x) { return -float_at_or_below(-x); }
 
 }  // namespace
 
@@ -144,18 +111,12 @@ Bvh::Bvh(const TriangleMesh& mesh, const BvhOptions& options) {
     }
   }
 
-  if (!(half_extent_m <= kMaxHalfExtent_m)) {
-    throw std::invalid_argument(
-        fmt::format("Bvh: the mesh extends {} m from its centre, more than the limit of {} m",
-                    half_extent_m, kMaxHalfExtent_m));
-  }
-
   std::vector<std::uint32_t> order(n);
   for (std::size_t t = 0; t < n; ++t) order[t] = static_cast<std::uint32_t>(t);
-  auto binary = detail::build_sah_tree(
+  const auto binary = detail::build_sah_tree(
       order, centroids, boxes,
       {options.bin_count, static_cast<std::uint32_t>(options.max_leaf_size), kMaxDepth});
-  collapse(std::move(binary), kBoxPadRelative * half_extent_m);
+  collapse(binary, kBoxPadRelative * half_extent_m);
 
   triangles_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -164,25 +125,21 @@ Bvh::Bvh(const TriangleMesh& mesh, const BvhOptions& options) {
   }
 }
 
-void Bvh::collapse(std::vector<SahNode> binary, double pad_m) {
-  static_assert(sizeof(Node) == 64, "a 4-wide node is one cache line");
+void Bvh::collapse(const std::vector<SahNode>& binary, double pad_m) {
+  static_assert(sizeof(Node) == 128, "a 4-wide node is two cache lines");
   nodes_.clear();
   if (binary.empty()) return;
-  split_long_leaves(binary, kMaxSlotTriangles);
 
   Node empty{};
-  empty.origin.fill(0.0f);
-  empty.exponent.fill(0);
-  empty.used = 0;
-  for (auto& axis : empty.quantised[0]) axis.fill(255);
-  for (auto& axis : empty.quantised[1]) axis.fill(0);
+  for (auto& axis : empty.bounds[0]) axis.fill(std::numeric_limits<float>::infinity());
+  for (auto& axis : empty.bounds[1]) axis.fill(-std::numeric_limits<float>::infinity());
   empty.offset.fill(0);
   empty.count.fill(kEmptySlot);
 
   // Each wide node stands for the subtree of one binary node (`source`); its
   // children are the frontier reached by opening, largest surface first, the
   // interior binary nodes below it until kWidth children are found. Wide
-  // depth is therefore at most binary depth.
+  // depth is therefore at most binary depth (≤ kMaxDepth).
   struct Task {
     std::uint32_t wide;
     std::uint32_t source;
@@ -219,15 +176,13 @@ void Bvh::collapse(std::vector<SahNode> binary, double pad_m) {
     }
 
     Node node = empty;
-    std::array<Box, kWidth> padded{};
     for (int c = 0; c < child_count; ++c) {
       const SahNode& child = binary[children[c]];
       for (int i = 0; i < 3; ++i) {
-        padded[c][0][i] = child.box[0][i] - pad_m;
-        padded[c][1][i] = child.box[1][i] + pad_m;
+        node.bounds[0][i][c] = float_at_or_below(child.box[0][i] - pad_m);
+        node.bounds[1][i][c] = float_at_or_above(child.box[1][i] + pad_m);
       }
-      node.used |= static_cast<std::uint8_t>(1u << c);
-      node.count[c] = static_cast<std::uint16_t>(child.count);
+      node.count[c] = child.count;
       if (child.count > 0) {
         node.offset[c] = child.offset;
       } else {
@@ -236,53 +191,10 @@ void Bvh::collapse(std::vector<SahNode> binary, double pad_m) {
         nodes_.push_back(empty);
       }
     }
-    quantise(node, padded, child_count);
     nodes_[task.wide] = node;
     // Pushed last-first so that the first child's subtree is laid out next.
     for (int c = child_count - 1; c >= 0; --c) {
       if (node.count[c] == 0) tasks.push_back({node.offset[c], children[c]});
-    }
-  }
-}
-
-void Bvh::quantise(Node& node, const std::array<Box, kWidth>& boxes, int child_count) {
-  for (int i = 0; i < 3; ++i) {
-    double lo = kInf;
-    double hi = -kInf;
-    for (int c = 0; c < child_count; ++c) {
-      lo = std::min(lo, boxes[c][0][i]);
-      hi = std::max(hi, boxes[c][1][i]);
-    }
-    // The finest step that spans the node in 253 steps (two spare for the
-    // origin's rounding down and the outward rounding), but no finer than
-    // 2⁻²² of the node's magnitude, so that the origin, a multiple of the
-    // step, has at most 24 significant bits and is exact as a float.
-    int exponent = kMinExponent;
-    const double extent = hi - lo;
-    if (extent > 0.0) exponent = std::max(exponent, std::ilogb(extent / 253.0) + 1);
-    const double magnitude = std::max(std::abs(lo), std::abs(hi));
-    if (magnitude > 0.0) exponent = std::max(exponent, std::ilogb(magnitude) - 22);
-    for (;; ++exponent) {
-      if (exponent > kMaxExponent) {
-        throw std::logic_error("Bvh: a node's boxes cannot be quantised");  // excluded by kMaxHalfExtent_m
-      }
-      const double step = std::ldexp(1.0, exponent);
-      const AxisGrid grid{std::floor(lo / step) * step, step};
-      if (static_cast<double>(static_cast<float>(grid.origin)) != grid.origin) continue;
-      bool fits = true;
-      for (int c = 0; c < child_count && fits; ++c) {
-        const auto below = quantise_below(boxes[c][0][i], grid);
-        const auto above = quantise_above(boxes[c][1][i], grid);
-        fits = below.has_value() && above.has_value();
-        if (fits) {
-          node.quantised[0][i][c] = *below;
-          node.quantised[1][i][c] = *above;
-        }
-      }
-      if (!fits) continue;
-      node.origin[i] = static_cast<float>(grid.origin);
-      node.exponent[i] = static_cast<std::int8_t>(exponent);
-      break;
     }
   }
 }

@@ -8,9 +8,7 @@
 // into a 4-wide tree (each node holds the boxes of up to four children). A
 // ray then waits for half as many dependent node loads on its way down, which
 // is what the traversal's time goes into on large meshes (profiled: the node
-// and triangle loads, not the arithmetic). The boxes are quantised to 8 bits
-// per bound, so a node is one cache line and the tree of a 1e5-triangle mesh
-// (1.5 MB) stays in a 2 MB L2.
+// and triangle loads, not the arithmetic).
 //
 // Precision: site meshes sit far from the origin (1e5 m and more). The BVH
 // stores every vertex relative to a local origin, the centre of the mesh's
@@ -71,16 +69,13 @@ struct BvhStats {
   std::size_t node_count = 0;  ///< interior nodes, each with 1..Bvh::kWidth children
   std::size_t leaf_count = 0;  ///< leaves: runs of triangles, children of interior nodes
   std::size_t max_leaf_size = 0;
-  /// Nodes on the longest root-to-leaf path, leaf included (root = 1); at most
-  /// Bvh::kMaxDepth unless a leaf at the depth limit held over 65 534 triangles.
-  int max_depth = 0;
+  int max_depth = 0;  ///< nodes on the longest root-to-leaf path, leaf included (root = 1)
 };
 
 class Bvh {
  public:
-  /// Hard bound on the depth of the SAH tree: deeper subtrees (only for
-  /// pathological inputs) become leaves. The traversal stacks are fixed arrays
-  /// sized for this depth plus kMaxSplitDepth.
+  /// Hard bound on the tree depth: the traversal stacks are fixed arrays of
+  /// this size. Deeper subtrees (only for pathological inputs) become leaves.
   static constexpr int kMaxDepth = 64;
   /// Children per interior node.
   static constexpr int kWidth = 4;
@@ -115,35 +110,22 @@ class Bvh {
   BvhStats stats() const;
 
  private:
-  /// One interior node in one 64-byte cache line: the boxes of up to kWidth
-  /// children, quantised to 8 bits on a per-axis grid of the node. A
-  /// coordinate stands for origin[axis] + q·2^exponent[axis]; origin is a
-  /// multiple of that step with fewer than 24 significant bits, so the sum is
-  /// exact in double (and in float), fused or not. The build rounds every
-  /// bound outwards and checks it against the padded double box, so the
-  /// traversal stays conservative; the slab test itself runs in double.
+  /// One interior node: the boxes of up to kWidth children, coordinates laid
+  /// out lane by lane so that one traversal step tests all of them with
+  /// two-wide arithmetic; two 64-byte cache lines.
   struct alignas(64) Node {
-    std::array<float, 3> origin;         ///< grid origin per axis, local frame, metres
-    std::array<std::int8_t, 3> exponent; ///< grid step 2^exponent per axis
-    std::uint8_t used;                   ///< bit c set when child slot c is used
-    /// quantised[side][axis][child], side 0 = minimum, 1 = maximum corner;
-    /// laid out lane by lane so that one step tests all children at once.
-    /// An unused slot holds the inverted box (255, 0).
-    std::array<std::array<std::array<std::uint8_t, kWidth>, 3>, 2> quantised;
+    /// bounds[side][axis][child], side 0 = minimum, 1 = maximum corner; local
+    /// frame, padded, then rounded outwards to float: half the memory the
+    /// traversal streams through and still conservative. The slab test itself
+    /// runs in double. An unused slot holds the empty box (+∞, −∞), which no
+    /// ray overlaps.
+    std::array<std::array<std::array<float, kWidth>, 3>, 2> bounds;
     /// Interior child: its index into nodes_; leaf: its first triangle.
     std::array<std::uint32_t, kWidth> offset;
     /// Triangles in a leaf child; 0 for an interior child; kEmptySlot unused.
-    std::array<std::uint16_t, kWidth> count;
-
-    /// Bound `side` of child c along axis, exactly as the traversal sees it.
-    double bound(int side, int axis, int c) const;
+    std::array<std::uint32_t, kWidth> count;
   };
-  static constexpr std::uint16_t kEmptySlot = 0xFFFFu;
-  /// Most triangles one leaf slot can name; longer leaves (only at the depth
-  /// limit) are split into a subtree of leaves of the same box.
-  static constexpr std::uint32_t kMaxSlotTriangles = kEmptySlot - 1;
-  /// Depth the leaf splitting can add: log2(2^32 / kMaxSlotTriangles) < 17.
-  static constexpr int kMaxSplitDepth = 17;
+  static constexpr std::uint32_t kEmptySlot = 0xFFFFFFFFu;
 
   /// A triangle as the leaf tests read it: vertices in the local frame and
   /// the mesh index beside them, so that a hit needs no second cache miss.
@@ -155,11 +137,7 @@ class Bvh {
   template <bool kAnyHit>
   std::optional<RayHit> traverse(const Ray& ray) const;
   /// Lays the binary SAH tree out as 4-wide nodes; boxes padded by pad_m.
-  void collapse(std::vector<detail::SahNode> binary, double pad_m);
-  /// Sets the node's grids and quantised bounds for the first child_count
-  /// boxes ([0] minimum, [1] maximum corner, local frame), rounded outwards.
-  static void quantise(Node& node, const std::array<std::array<std::array<double, 3>, 2>, kWidth>& boxes,
-                       int child_count);
+  void collapse(const std::vector<detail::SahNode>& binary, double pad_m);
 
   Eigen::Vector3d p_mesh_local_ = Eigen::Vector3d::Zero();  ///< local origin in the mesh frame
   /// The root is nodes_[0]; nodes are laid out depth-first. Empty for an empty mesh.
