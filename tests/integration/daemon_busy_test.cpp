@@ -9,7 +9,10 @@
 // answers busy in those windows.
 #include <doctest/doctest.h>
 
+#include <atomic>
 #include <map>
+#include <thread>
+#include <vector>
 #include <string>
 
 #include "daemon_fixture.hpp"
@@ -77,4 +80,32 @@ TEST_CASE("a request queued behind instrument.stop runs after the stop instead o
   CAPTURE(replies[3].dump());
   CHECK(replies[3].contains("result"));
   CHECK(replies[3]["result"].contains("hz"));
+}
+
+TEST_CASE("instrument.angles from many clients at once: each gets a reading, none is refused busy") {
+  DaemonFixture daemon;
+  constexpr int kClients = 16;
+  constexpr int kCalls = 20;
+  std::vector<std::unique_ptr<protocol_client::Client>> clients;
+  for (int i = 0; i < kClients; ++i) clients.push_back(daemon.connect());
+  std::atomic<int> busy{0}, ok{0}, other{0};
+  std::vector<std::thread> threads;
+  for (auto& c : clients) {
+    threads.emplace_back([&c, &busy, &ok, &other] {
+      for (int k = 0; k < kCalls; ++k) {
+        const auto r = c->call("instrument.angles");
+        if (std::holds_alternative<nlohmann::json>(r)) {
+          ++ok;
+        } else if (testing::error_code_of(r) == "busy") {
+          ++busy;
+        } else {
+          ++other;
+        }
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  CHECK(busy == 0);
+  CHECK(other == 0);
+  CHECK(ok == kClients * kCalls);
 }

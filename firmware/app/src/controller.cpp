@@ -47,6 +47,7 @@ Controller::~Controller() {
   if (angles_timer_) angles_timer_->cancel();
   notify_all(stop_waiters_);
   notify_all(stream_waiters_);
+  notify_all(reading_waiters_);
 }
 
 double Controller::instrument_now_s() const {
@@ -134,7 +135,21 @@ asio::awaitable<Outcome> Controller::info() {
 
 asio::awaitable<Outcome> Controller::angles() {
   co_await settle();
-  co_return co_await read_angles();
+  // The instrument gives one reading at a time. A call that meets another
+  // client's reading in flight gets that reading (taken after it asked)
+  // instead of busy, so many clients can poll the angles at once.
+  if (client_reading_) {
+    auto alive = alive_;
+    co_await wait_on(reading_waiters_);
+    if (!*alive) co_return RpcFailure::app(AppError::cancelled, "the daemon is shutting down");
+    if (last_client_reading_) co_return *last_client_reading_;
+  }
+  client_reading_ = true;
+  auto reading = co_await read_angles();
+  client_reading_ = false;
+  last_client_reading_ = reading;
+  notify_all(reading_waiters_);
+  co_return reading;
 }
 
 asio::awaitable<Outcome> Controller::read_angles() {

@@ -148,6 +148,10 @@ class Controller {
   std::vector<std::shared_ptr<boost::asio::steady_timer>> stop_waiters_;
   bool stream_reading_ = false;
   std::vector<std::shared_ptr<boost::asio::steady_timer>> stream_waiters_;
+  /// instrument.angles calls that meet a reading in flight share its answer.
+  bool client_reading_ = false;
+  std::optional<protocol::Outcome> last_client_reading_;
+  std::vector<std::shared_ptr<boost::asio::steady_timer>> reading_waiters_;
   double angles_rate_hz_ = 0.0;
   std::shared_ptr<boost::asio::steady_timer> angles_timer_;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
