@@ -44,7 +44,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   if (auto request = tachy::geocom::decode_request(line)) {
     const auto& r = request.value();
-    // The emulator answers every request it could decode, echoing its trid.
+    // An answer echoes the transaction id. Ids outside 0…32767 decode (the
+    // emulator then wraps or ignores them, as instruments do) but cannot be
+    // encoded: encode_reply refuses them with EncodeError.
+    const bool trid_in_range = !r.trid || (*r.trid >= 0 && *r.trid <= tachy::geocom::kMaxTransactionId);
+    if (!trid_in_range) return 0;
     const auto answer = tachy::geocom::encode_reply(0, r.trid, 0, {});
     // What it sends decodes to the same transaction id (when it decodes at
     // all: a trid beyond the protocol's range is the emulator's to refuse).
