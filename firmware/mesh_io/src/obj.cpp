@@ -18,10 +18,16 @@ namespace {
 /// What the pre-scan learned: tinyobjloader tolerates bad indices (it warns
 /// and, while triangulating, may read out of bounds), so every line is
 /// checked here first, with its line number, before tinyobjloader sees it.
+/// And tinyobjloader sees only what was checked: `sanitized` holds the
+/// vertex, face (vertex indices only) and usemtl lines, one line per input
+/// line — the other statements are ignored by tachy anyway, and some of
+/// them reach undefined behaviour in tinyobjloader (a `vw` joint id beyond
+/// int, found by fuzzing).
 struct ObjScan {
   std::size_t vertex_count = 0;
   std::size_t triangle_count = 0;
   std::vector<std::string> usemtl_names;  // in order of first use
+  std::string sanitized;
 };
 
 bool is_blank(char c) { return c == ' ' || c == '\t'; }
@@ -54,6 +60,8 @@ std::variant<ObjScan, ParseError> scan(std::string_view text, const ParseLimits&
     };
     if (line.find('\0') != std::string_view::npos) return error("contains a NUL byte");
     const auto words = split_words(line);
+    const std::size_t line_start = result.sanitized.size();
+    result.sanitized += '\n';
     if (words.empty()) continue;
     if (words[0] == "v") {
       if (words.size() < 4) return error("a vertex needs three coordinates");
@@ -70,6 +78,7 @@ std::variant<ObjScan, ParseError> scan(std::string_view text, const ParseLimits&
       if (++result.vertex_count > limits.max_vertices) {
         return error(fmt::format("more than the limit of {} vertices", limits.max_vertices));
       }
+      result.sanitized.insert(line_start, fmt::format("v {} {} {}", words[1], words[2], words[3]));
     } else if (words[0] == "f") {
       if (words.size() < 4) return error(fmt::format("a face needs at least 3 vertices, this one has {}", words.size() - 1));
       for (std::size_t i = 1; i < words.size(); ++i) {
@@ -87,6 +96,12 @@ std::variant<ObjScan, ParseError> scan(std::string_view text, const ParseLimits&
                                    index, defined));
         }
       }
+      std::string face = "f";
+      for (std::size_t i = 1; i < words.size(); ++i) {
+        face += ' ';
+        face += words[i].substr(0, words[i].find('/'));
+      }
+      result.sanitized.insert(line_start, face);
       result.triangle_count += words.size() - 3;
       if (result.triangle_count > limits.max_triangles) {
         return error(fmt::format("more than the limit of {} triangles", limits.max_triangles));
@@ -98,6 +113,7 @@ std::variant<ObjScan, ParseError> scan(std::string_view text, const ParseLimits&
       if (std::find(result.usemtl_names.begin(), result.usemtl_names.end(), name) == result.usemtl_names.end()) {
         result.usemtl_names.push_back(name);
       }
+      result.sanitized.insert(line_start, "usemtl " + name);
     }
   }
   return result;
@@ -122,7 +138,7 @@ ParseResult parse_obj(std::string_view obj_text, std::string_view mtl_text, cons
   tinyobj::ObjReader reader;
   // tinyobjloader reads the material text only when the OBJ names a library,
   // so one is named first (later mtllib lines then read nothing more).
-  if (!reader.ParseFromString("mtllib tachy.mtl\n" + std::string(obj_text), mtl, config)) {
+  if (!reader.ParseFromString("mtllib tachy.mtl\n" + info.sanitized, mtl, config)) {
     return ParseError{fmt::format("OBJ: {}", reader.Error())};
   }
   const auto& attrib = reader.GetAttrib();

@@ -107,3 +107,17 @@ TEST_CASE("OBJ import options scale and turn a y-up file") {
   CHECK(parsed.mesh.vertices[2].y() == doctest::Approx(1.0));
   CHECK(parsed.mesh.normal(0).z() == doctest::Approx(1.0));
 }
+
+TEST_CASE("statements tachy ignores never reach tinyobjloader (a vw joint id beyond int was undefined behaviour)") {
+  // Skin weights, texture coordinates, normals, groups, lines and points.
+  const std::string text = std::string(kTriangle) +
+                           "vw 1 3.3333333333333e+34 0.5\n"
+                           "vt 0 0\nvn 0 0 1\ng walls\no room\ns 1\nl 1 2\np 3\n"
+                           "f 1/1/1 2/1/1 3/1/1\n";
+  const auto parsed = ok(mesh_io::parse_obj(text));
+  CHECK(parsed.mesh.vertices.size() == 3);
+  REQUIRE(parsed.mesh.triangles.size() == 1);
+  CHECK(parsed.mesh.triangles[0] == geometry::TriangleIndices{0, 1, 2});
+  // Line numbers in errors still count every input line.
+  CHECK(contains(error_of(mesh_io::parse_obj(text + "f 1 2 9\n")), "line 13"));
+}
