@@ -23,6 +23,9 @@ namespace {
 constexpr std::string_view kWakeCharacter = "\n";
 /// A retry is pointless with less time left than this before the deadline.
 constexpr milliseconds kMinRetryTime{10};
+/// Ids remembered to tell a stale reply from a damaged one: more than a call
+/// ever has attempts in flight, far fewer than the 32768 ids.
+constexpr std::size_t kRecentTrids = 64;
 
 hal::Error make_error(hal::ErrorCode code, std::string message) {
   return hal::Error{code, std::move(message), std::nullopt};
@@ -295,17 +298,16 @@ void RpcChannel::on_line(const std::string& line) {
     // Lines that do not even start like a reply ("?" after an abort, noise
     // on a serial line) are not anyone's answer: ignore them. A damaged
     // reply most likely answers the request in flight: send it again; if it
-    // was someone else's, the real answer arrives later and is stale.
-    const bool reply_like = decoded.error().kind != DecodeErrorKind::bad_prefix &&
-                            decoded.error().kind != DecodeErrorKind::empty_line;
+    // was someone else's, the real answer arrives later and is stale. A
+    // reply whose "%R1P," was hit (a byte lost or changed) still has its
+    // ':' — waiting for the attempt timeout (up to 60 s for a positioning)
+    // would not bring another answer.
+    const auto kind = decoded.error().kind;
+    const bool reply_like = (kind != DecodeErrorKind::bad_prefix && kind != DecodeErrorKind::empty_line) ||
+                            (kind == DecodeErrorKind::bad_prefix && body.size() >= 5 &&
+                             body.find(':') != std::string_view::npos);
     note(fmt::format("undecodable line ({}): {}", to_string(decoded.error().kind), decoded.error().message));
-    if (reply_like && in_flight_) {
-      InFlight f = std::move(*in_flight_);
-      in_flight_.reset();
-      ++attempt_serial_;
-      attempt_timer_.cancel();
-      retry_or_fail(f.call, to_hal_error(decoded.error()));
-    }
+    if (reply_like && in_flight_) retry_damaged(to_hal_error(decoded.error()));
     return;
   }
   Reply reply = std::move(decoded).value();
@@ -321,6 +323,15 @@ void RpcChannel::on_line(const std::string& line) {
     return;
   }
   if (options_.transaction_ids && reply.trid && in_flight_->trid && *reply.trid != *in_flight_->trid) {
+    if (std::find(recent_trids_.begin(), recent_trids_.end(), *reply.trid) == recent_trids_.end()) {
+      // No request of ours had this id: the reply in flight with a damaged id.
+      ++stats_.garbled_lines;
+      note(fmt::format("reply with trid {} that no recent request had (waiting for {}): damaged", *reply.trid,
+                       *in_flight_->trid));
+      retry_damaged(make_error(hal::ErrorCode::decode_error,
+                               fmt::format("reply with a damaged transaction id {}", *reply.trid)));
+      return;
+    }
     ++stats_.stale_replies;
     note(fmt::format("stale reply with trid {} (waiting for {}): discarded", *reply.trid, *in_flight_->trid));
     return;
@@ -443,7 +454,11 @@ void RpcChannel::send(std::shared_ptr<Call> call) {
   ++stats_.sent;
   const milliseconds timeout = attempt_timeout(*call);
   const std::uint64_t serial = ++attempt_serial_;
-  in_flight_ = InFlight{call, trid, serial, false};
+  in_flight_ = InFlight{call, trid, serial, false, timeout};
+  if (trid) {
+    recent_trids_.push_back(*trid);
+    if (recent_trids_.size() > kRecentTrids) recent_trids_.pop_front();
+  }
   attempt_timer_.expires_after(timeout);
   std::weak_ptr<int> alive = alive_;
   attempt_timer_.async_wait([this, alive, serial](const boost::system::error_code& ec) {
@@ -458,8 +473,8 @@ void RpcChannel::on_attempt_timeout() {
   in_flight_.reset();
   ++stats_.timeouts;
   if (!options_.transaction_ids) ++owed_replies_;
-  const std::string what = fmt::format("no reply to {} (trid {}) within {} ms", f.call->request.rpc.name,
-                                       trid_text(f.trid), attempt_timeout(*f.call).count());
+  const std::string what =
+      fmt::format("no reply to {} (trid {}) within {} ms", f.call->request.rpc.name, trid_text(f.trid), f.timeout.count());
   note("timeout: " + what);
   if (!f.call->probe && !f.bytes_seen) {
     ++silent_timeouts_;
@@ -470,6 +485,14 @@ void RpcChannel::on_attempt_timeout() {
     }
   }
   retry_or_fail(f.call, make_error(hal::ErrorCode::timeout, what));
+}
+
+void RpcChannel::retry_damaged(hal::Error error) {
+  InFlight f = std::move(*in_flight_);
+  in_flight_.reset();
+  ++attempt_serial_;
+  attempt_timer_.cancel();
+  retry_or_fail(f.call, std::move(error));
 }
 
 void RpcChannel::retry_or_fail(std::shared_ptr<Call> call, hal::Error error) {

@@ -165,7 +165,9 @@ class Harness {
   bool stay_asleep = false;       ///< answer 3108 whatever arrives
   int swallow_next = 0;           ///< swallow this many requests (lost replies)
   int garble_next = 0;            ///< damage this many replies (rc_com field → 'x')
-  int stale_before_next = 0;      ///< send a reply with a foreign trid before the real one
+  int damage_prefix_next = 0;     ///< damage the first bytes of this many replies ("%R1P," → "&R1PF")
+  int stale_before_next = 0;      ///< send a reply with the previous request's trid before the real one
+  int wrong_trid_next = 0;        ///< give this many replies a trid no request had
   std::chrono::milliseconds delay_next{0};  ///< hold the next reply this long
   Override override_reply;
   int requests_seen = 0;
@@ -227,12 +229,22 @@ class Harness {
     if (reply.empty()) return;
     if (stale_before_next > 0 && request && request->trid) {
       --stale_before_next;
-      send(encode_reply(0, (*request->trid + 7) % 32768, 0, {}));
+      send(encode_reply(0, (*request->trid + 32767) % 32768, 0, {}));
+    }
+    if (wrong_trid_next > 0 && request && request->trid) {
+      --wrong_trid_next;
+      const auto at = reply.find("," + std::to_string(*request->trid) + ":");
+      if (at != std::string::npos) reply.replace(at, std::to_string(*request->trid).size() + 2, ",20000:");
     }
     if (garble_next > 0) {
       --garble_next;
       const auto comma = reply.find(',');
       if (comma != std::string::npos && comma + 1 < reply.size()) reply[comma + 1] = 'x';
+    }
+    if (damage_prefix_next > 0 && !reply.empty()) {
+      --damage_prefix_next;
+      reply[0] = '&';
+      if (reply.size() > 4) reply[4] = 'F';
     }
     if (delay_next.count() > 0) {
       auto timer = std::make_shared<asio::steady_timer>(io, delay_next);

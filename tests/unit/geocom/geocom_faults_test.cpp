@@ -45,6 +45,30 @@ TEST_CASE("a garbled reply is retried at once") {
   CHECK(h.instrument->channel().stats().timeouts == 0);
 }
 
+TEST_CASE("a reply whose first bytes were damaged is retried at once, not after the attempt timeout") {
+  Harness h;
+  REQUIRE(h.angles().ok());
+  h.damage_prefix_next = 1;  // "&R1PF0,…": not a reply's start, but a reply all the same
+  auto a = h.angles();
+  REQUIRE(a.ok());
+  CHECK(h.instrument->channel().stats().garbled_lines == 1);
+  CHECK(h.instrument->channel().stats().retries == 1);
+  CHECK(h.instrument->channel().stats().timeouts == 0);
+}
+
+TEST_CASE("a reply whose transaction id was damaged is retried at once, not taken for stale") {
+  Harness h;
+  REQUIRE(h.angles().ok());
+  h.wrong_trid_next = 1;  // an id no request had: not a late answer, a damaged one
+  auto a = h.angles();
+  REQUIRE(a.ok());
+  CHECK(h.instrument->channel().stats().garbled_lines == 1);
+  CHECK(h.instrument->channel().stats().stale_replies == 0);
+  CHECK(h.instrument->channel().stats().retries == 1);
+  CHECK(h.instrument->channel().stats().timeouts == 0);
+  CHECK(h.trace.noted("damaged"));
+}
+
 TEST_CASE("a reply late beyond the attempt timeout is stale after the retry") {
   Harness h;
   REQUIRE(h.angles().ok());

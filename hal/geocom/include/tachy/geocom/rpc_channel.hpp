@@ -151,6 +151,7 @@ class RpcChannel {
     std::optional<int> trid;
     std::uint64_t attempt = 0;  ///< matches attempt_serial_ while this attempt's timer is live
     bool bytes_seen = false;    ///< any byte arrived since it was sent
+    std::chrono::milliseconds timeout{0};  ///< this attempt's timeout
   };
 
   void set_state(LinkState state, const std::string& why);
@@ -167,6 +168,9 @@ class RpcChannel {
   void send(std::shared_ptr<Call> call);
   void on_attempt_timeout();
   void retry_or_fail(std::shared_ptr<Call> call, hal::Error error);
+  /// The reply in flight arrived damaged: abandon the attempt (a real answer
+  /// may still come and will be stale) and send again.
+  void retry_damaged(hal::Error error);
   void wake_and_retry(std::shared_ptr<Call> call, int code);
   void complete(std::shared_ptr<Call> call, hal::Result<Reply> result);
   void fail_all(const hal::Error& error);
@@ -200,6 +204,9 @@ class RpcChannel {
   bool waking_ = false;  ///< a wake character is out; requests wait for the delay
   std::string last_loss_;
   int next_trid_ = 0;
+  /// Transaction ids of the latest requests sent (at most kRecentTrids): a
+  /// reply with one of them is stale; with any other it was damaged on the way.
+  std::deque<int> recent_trids_;
   unsigned owed_replies_ = 0;  ///< without ids: replies still due to abandoned requests
   CallId next_id_ = 0;
   std::deque<std::shared_ptr<Call>> queue_;
