@@ -98,7 +98,8 @@ void trace(const Config& config, const char* direction, std::string_view bytes) 
 /// arrive meanwhile wait in the kernel's buffer (the instrument is busy).
 template <typename Stream>
 asio::awaitable<void> serve(Stream& stream, sim::GeoComDevice& device, const Config& config) {
-  sim::GeoComSession session(device, config.faults);
+  static std::uint64_t connections = 0;  // one io_context thread: no race
+  sim::GeoComSession session(device, sim::for_connection(config.faults, connections++));
   asio::steady_timer timer(stream.get_executor());
   std::array<char, 512> buffer{};
   for (;;) {
@@ -258,7 +259,18 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1.0));
   cli.add_option("--corrupt-rate", config.faults.corrupt_rate, "corrupt each reply byte with this probability")
       ->check(CLI::Range(0.0, 1.0));
-  cli.add_option("--delay-ms", delay_ms, "extra delay before every reply [ms]")->check(CLI::NonNegativeNumber);
+  cli.add_option("--delay-ms", delay_ms, "extra delay before a reply [ms] (every reply unless --delay-rate)")
+      ->check(CLI::NonNegativeNumber);
+  cli.add_option("--delay-rate", config.faults.delay_rate, "delay each reply by --delay-ms with this probability")
+      ->check(CLI::Range(0.0, 1.0));
+  cli.add_option("--lose-rate", config.faults.lose_rate, "lose each whole reply with this probability")
+      ->check(CLI::Range(0.0, 1.0));
+  cli.add_option("--sleep-rate", config.faults.sleep_rate,
+                 "fall asleep (3108 until woken) before each request with this probability")
+      ->check(CLI::Range(0.0, 1.0));
+  cli.add_option("--disconnect-rate", config.faults.disconnect_rate,
+                 "close the link after each reply with this probability")
+      ->check(CLI::Range(0.0, 1.0));
   auto* silent = cli.add_option("--silent-after", silent_after, "answer nothing after N replies (per connection)");
   cli.add_flag("--sleeping", config.faults.sleeping, "answer 3108 (sleeping) until woken by one character");
   auto* disconnect = cli.add_option("--disconnect-after", disconnect_after, "close the link after N replies");

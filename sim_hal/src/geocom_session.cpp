@@ -18,10 +18,20 @@ void validate(const LinkFaultOptions& o) {
   };
   rate(o.drop_rate, "drop rate");
   rate(o.corrupt_rate, "corrupt rate");
+  rate(o.lose_rate, "lose rate");
+  rate(o.delay_rate, "delay rate");
+  rate(o.sleep_rate, "sleep rate");
+  rate(o.disconnect_rate, "disconnect rate");
   if (o.drop_rate + o.corrupt_rate > 1.0) throw std::invalid_argument("drop rate + corrupt rate must not exceed 1");
   if (!std::isfinite(o.delay_s) || o.delay_s < 0.0) {
     throw std::invalid_argument(fmt::format("delay must be ≥ 0 s, not {}", o.delay_s));
   }
+}
+
+LinkFaultOptions for_connection(LinkFaultOptions options, std::uint64_t connection) {
+  // splitmix64's increment: consecutive connections get well-separated seeds.
+  options.seed += connection * 0x9E3779B97F4A7C15ULL;
+  return options;
 }
 
 GeoComSession::GeoComSession(GeoComDevice& device, const LinkFaultOptions& faults)
@@ -54,6 +64,7 @@ std::vector<SessionOutput> GeoComSession::on_bytes(std::string_view bytes) {
 void GeoComSession::on_line(std::string_view line, std::vector<SessionOutput>& out) {
   const std::string_view stripped = geocom::strip_terminators(line);
   const bool request = stripped.substr(0, 5) == "%R1Q,";
+  if (request && !sleeping_ && happens(faults_.sleep_rate)) sleeping_ = true;
   if (sleeping_) {
     if (!request) {
       sleeping_ = false;  // any other character wakes the instrument
@@ -74,10 +85,11 @@ void GeoComSession::emit(DeviceReply reply, std::vector<SessionOutput>& out) {
   if (faults_.silent_after && replies_ >= *faults_.silent_after) return;
   ++replies_;
   SessionOutput o;
-  o.bytes = apply_byte_faults(reply.line);
+  // A lost reply still takes the instrument's time: the next one comes no sooner.
+  if (!happens(faults_.lose_rate)) o.bytes = apply_byte_faults(reply.line);
   o.instrument_time_s = reply.instrument_time_s;
-  o.extra_delay_s = faults_.delay_s;
-  if (faults_.disconnect_after && replies_ >= *faults_.disconnect_after) {
+  if (faults_.delay_s > 0.0 && happens(faults_.delay_rate)) o.extra_delay_s = faults_.delay_s;
+  if ((faults_.disconnect_after && replies_ >= *faults_.disconnect_after) || happens(faults_.disconnect_rate)) {
     o.disconnect = true;
     closed_ = true;
   }
@@ -87,6 +99,12 @@ void GeoComSession::emit(DeviceReply reply, std::vector<SessionOutput>& out) {
 double GeoComSession::next_uniform() {
   // 53 random bits → [0, 1), the same on every platform.
   return static_cast<double>(rng_() >> 11) * 0x1.0p-53;
+}
+
+bool GeoComSession::happens(double rate) {
+  if (rate <= 0.0) return false;
+  if (rate >= 1.0) return true;
+  return next_uniform() < rate;
 }
 
 std::string GeoComSession::apply_byte_faults(const std::string& bytes) {

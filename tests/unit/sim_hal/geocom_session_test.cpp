@@ -4,6 +4,7 @@
 
 #include <doctest/doctest.h>
 
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -130,4 +131,79 @@ TEST_CASE("bad fault options are refused with the field named") {
                        std::invalid_argument);
   CHECK_THROWS_AS(GeoComSession(device, {.drop_rate = 0.6, .corrupt_rate = 0.6}), std::invalid_argument);
   CHECK_THROWS_WITH_AS(GeoComSession(device, {.delay_s = -1.0}), doctest::Contains("delay"), std::invalid_argument);
+}
+
+TEST_CASE("intermittent faults: lost replies, some delayed, sleep spells and disconnects at their rates") {
+  constexpr int kRequests = 2000;
+  const auto count = [&](LinkFaultOptions faults) {
+    auto device = make_device();
+    std::optional<GeoComSession> session;
+    std::uint64_t connection = 0;
+    session.emplace(device, for_connection(faults, connection));
+    struct Counts {
+      int lost = 0, delayed = 0, asleep = 0, disconnects = 0, answered = 0;
+    } c;
+    for (int i = 0; i < kRequests; ++i) {
+      if (session->closed()) {
+        ++c.disconnects;
+        session.emplace(device, for_connection(faults, ++connection));  // a new connection, as the shell makes one
+      }
+      auto out = session->on_bytes("%R1Q,0,5:\r\n");
+      REQUIRE(out.size() == 1);  // a lost reply is still an output: it carries the instrument time
+      if (out[0].bytes.empty()) ++c.lost;
+      if (out[0].extra_delay_s > 0.0) ++c.delayed;
+      if (out[0].bytes.find("3108") != std::string::npos) {
+        ++c.asleep;
+        CHECK(session->sleeping());
+        if (!session->closed()) {  // (a closed link is replaced by a new, awake connection)
+          CHECK(session->on_bytes("\n").empty());  // the wake-up
+          CHECK_FALSE(session->sleeping());
+        }
+      } else if (!out[0].bytes.empty()) {
+        CHECK(out[0].bytes == "%R1P,0,5:0\r\n");
+        ++c.answered;
+      }
+      if (out[0].disconnect) CHECK(session->closed());
+    }
+    return c;
+  };
+  const auto c = count({.delay_s = 0.5, .lose_rate = 0.05, .delay_rate = 0.1, .sleep_rate = 0.02,
+                        .disconnect_rate = 0.01, .seed = 11});
+  CHECK(c.lost == doctest::Approx(0.05 * kRequests).epsilon(0.3));
+  CHECK(c.delayed == doctest::Approx(0.1 * kRequests).epsilon(0.2));
+  CHECK(c.asleep == doctest::Approx(0.02 * kRequests).epsilon(0.35));
+  CHECK(c.disconnects == doctest::Approx(0.01 * kRequests).epsilon(0.5));
+  CHECK(c.answered > kRequests * 8 / 10);
+  // Off means off: no draws, every reply clean and prompt.
+  const auto clean = count({.seed = 11});
+  CHECK(clean.answered == kRequests);
+  CHECK(clean.lost + clean.delayed + clean.asleep + clean.disconnects == 0);
+}
+
+TEST_CASE("bad intermittent fault rates are refused with the field named") {
+  auto device = make_device();
+  CHECK_THROWS_WITH_AS(GeoComSession(device, {.lose_rate = -0.1}), doctest::Contains("lose rate"),
+                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(GeoComSession(device, {.sleep_rate = 2.0}), doctest::Contains("sleep rate"),
+                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(GeoComSession(device, {.disconnect_rate = 1.5}), doctest::Contains("disconnect rate"),
+                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(GeoComSession(device, {.delay_rate = -1.0}), doctest::Contains("delay rate"),
+                       std::invalid_argument);
+}
+
+TEST_CASE("each connection draws its own faults: a reconnect does not replay the first connection's") {
+  const LinkFaultOptions faults{.drop_rate = 0.05, .seed = 5};
+  CHECK(for_connection(faults, 0).seed == 5);
+  CHECK(for_connection(faults, 1).seed != for_connection(faults, 0).seed);
+  CHECK(for_connection(faults, 1).drop_rate == 0.05);
+  const auto damage = [&](std::uint64_t connection) {
+    auto device = make_device();
+    GeoComSession session(device, for_connection(faults, connection));
+    std::string all;
+    for (int i = 0; i < 50; ++i) all += joined(session.on_bytes("%R1Q,5004:\r\n"));
+    return all;
+  };
+  CHECK(damage(1) != damage(0));
+  CHECK(damage(1) == damage(1));
 }

@@ -20,6 +20,13 @@
 //    a line that is not a request (one character and a line end, or a bare
 //    LF) wakes the instrument; it then answers normally;
 //  - disconnect_after: the link is closed after that many replies.
+// Intermittent faults, drawn per reply or request from the same seeded
+// generator (for soaks: the link misbehaves now and then, not for good):
+//  - lose_rate: a whole reply is lost (the instrument's time still passes);
+//  - delay_rate: the fraction of replies that get delay_s (1 = every one);
+//  - sleep_rate: before answering a request the instrument falls asleep
+//    (3108 until woken, as with `sleeping`);
+//  - disconnect_rate: the link is closed after a reply.
 // The counts are per connection.
 #pragma once
 
@@ -41,11 +48,20 @@ struct LinkFaultOptions {
   std::optional<std::uint64_t> silent_after = std::nullopt;      ///< replies before going silent
   bool sleeping = false;
   std::optional<std::uint64_t> disconnect_after = std::nullopt;  ///< replies before closing the link
+  double lose_rate = 0.0;        ///< per reply, [0, 1]
+  double delay_rate = 1.0;       ///< per reply, [0, 1]: which replies get delay_s
+  double sleep_rate = 0.0;       ///< per request, [0, 1]
+  double disconnect_rate = 0.0;  ///< per reply, [0, 1]
   std::uint64_t seed = 1;     ///< of the drop/corrupt draws
 };
 
 /// Throws std::invalid_argument naming the first bad field.
 void validate(const LinkFaultOptions& options);
+
+/// The options of the `connection`-th connection (0, 1, …): the same faults
+/// with a seed of their own, so that after a disconnect the draws go on
+/// instead of replaying the first connection's faults.
+LinkFaultOptions for_connection(LinkFaultOptions options, std::uint64_t connection);
 
 struct SessionOutput {
   std::string bytes;              ///< what to write (after the faults); may be empty
@@ -71,6 +87,9 @@ class GeoComSession {
   void emit(DeviceReply reply, std::vector<SessionOutput>& out);
   std::string apply_byte_faults(const std::string& bytes);
   double next_uniform();
+  /// True with probability `rate`; draws nothing when the rate is 0 (or 1),
+  /// so that a fault left off does not shift the other faults' draws.
+  bool happens(double rate);
 
   GeoComDevice& device_;
   LinkFaultOptions faults_;
