@@ -2,11 +2,13 @@
 # Programs for the host beside the instrument.
 
 add_subdirectory(tachyctl)
+add_subdirectory(child_process)
 
 # Each experiment is one file in tachy_lab/ that registers itself (lab_command.hpp).
 file(GLOB tachy_lab_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tachy_lab/*.cpp)
 add_executable(tachy-lab ${tachy_lab_sources})
-target_link_libraries(tachy-lab PRIVATE tachy::app tachy::core tachy::sim_hal tachy::mesh_io CLI11::CLI11 tachy::fmt)
+target_link_libraries(tachy-lab PRIVATE tachy::app tachy::core tachy::sim_hal tachy::mesh_io tachy::protocol_client
+                                        tachy::child_process CLI11::CLI11 tachy::fmt)
 tachy_set_warnings(tachy-lab)
 
 add_executable(tachy-geocom-sim tachy_geocom_sim/main.cpp)
