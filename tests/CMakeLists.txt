@@ -92,3 +92,16 @@ add_test(NAME "host_tools/tachy_lab: budget rejects a distance out of range"
          COMMAND tachy-lab budget --profile ms60-like --distance 5000 --alpha 0)
 set_tests_properties("host_tools/tachy_lab: budget rejects a distance out of range" PROPERTIES
     PASS_REGULAR_EXPRESSION "distance 5000 m is outside the EDM range" TIMEOUT 60)
+
+# The GeoCOM link-fault soak (issue #12 §3), short: a few hundred operations
+# of tachyd --hal geocom against tachy-geocom-sim with intermittent faults
+# (lost replies left out: each costs a whole positioning timeout). The full
+# soak is `tachy-lab link-soak` (docs/geocom.md).
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME "host_tools/tachy_lab: link-soak short"
+           COMMAND tachy-lab link-soak --ops 300 --lose-rate 0 --delay-rate 0.004 --sleep-rate 0.02
+                   --disconnect-rate 0.005 --drop-rate 2e-4 --corrupt-rate 2e-4
+                   --tachyd $<TARGET_FILE:tachyd> --geocom-sim $<TARGET_FILE:tachy-geocom-sim>)
+  set_tests_properties("host_tools/tachy_lab: link-soak short" PROPERTIES
+      PASS_REGULAR_EXPRESSION "link soak: PASS" TIMEOUT 120)
+endif()
