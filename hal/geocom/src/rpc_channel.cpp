@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "tachy/geocom/return_codes.hpp"
+#include "tachy/geocom/values.hpp"
 
 namespace tachy::geocom {
 
@@ -26,6 +27,17 @@ constexpr milliseconds kMinRetryTime{10};
 /// Ids remembered to tell a stale reply from a damaged one: more than a call
 /// ever has attempts in flight, far fewer than the 32768 ids.
 constexpr std::size_t kRecentTrids = 64;
+
+/// A reply that says "ok" (rc 0) but carries fewer values than its RPC
+/// returns, or a value no GeoCOM type reads ("5.76Q6…"), was damaged on the
+/// way (without the CRC variant nothing else tells): worth another attempt.
+bool damaged_values(const Reply& reply, const Rpc& rpc) {
+  if (reply.rc != grc::kOk) return false;  // warnings and errors carry values of their own
+  if (reply.values.size() < rpc.reply_values) return true;
+  return !std::all_of(reply.values.begin(), reply.values.end(), [](const std::string& token) {
+    return parse_double(token) || parse_int(token) || parse_byte(token) || parse_string(token);
+  });
+}
 
 hal::Error make_error(hal::ErrorCode code, std::string message) {
   return hal::Error{code, std::move(message), std::nullopt};
@@ -360,6 +372,14 @@ void RpcChannel::on_line(const std::string& line) {
     pump();
     return;
   }
+  if (damaged_values(reply, f.call->request.rpc) && may_retry(*f.call)) {
+    ++stats_.garbled_lines;
+    note(fmt::format("reply to {} with values damaged on the way: {}", name, line));
+    retry_or_fail(f.call, make_error(hal::ErrorCode::decode_error, fmt::format("{}: damaged values", name)));
+    return;
+  }
+  // Values still damaged after the last attempt go up as they are: the
+  // instrument layer makes them a decode_error ("too few values whatever the rc").
   complete(f.call, std::move(reply));
   pump();
 }
@@ -495,11 +515,16 @@ void RpcChannel::retry_damaged(hal::Error error) {
   retry_or_fail(f.call, std::move(error));
 }
 
+bool RpcChannel::may_retry(const Call& call) const {
+  const unsigned limit = call.probe ? options_.probe_attempts : options_.max_attempts;
+  const bool usable = call.probe ? state_ == LinkState::probing : state_ == LinkState::ready;
+  const bool time_left = call.request.deadline - Clock::now() > kMinRetryTime;
+  return call.attempts < limit && usable && time_left && call.handler;
+}
+
 void RpcChannel::retry_or_fail(std::shared_ptr<Call> call, hal::Error error) {
   const unsigned limit = call->probe ? options_.probe_attempts : options_.max_attempts;
-  const bool usable = call->probe ? state_ == LinkState::probing : state_ == LinkState::ready;
-  const bool time_left = call->request.deadline - Clock::now() > kMinRetryTime;
-  if (call->attempts < limit && usable && time_left && call->handler) {
+  if (may_retry(*call)) {
     ++stats_.retries;
     note(fmt::format("retrying {} (attempt {} of {}) after: {}", call->request.rpc.name, call->attempts + 1, limit,
                      error.message));

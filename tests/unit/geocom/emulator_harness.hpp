@@ -168,6 +168,7 @@ class Harness {
   int damage_prefix_next = 0;     ///< damage the first bytes of this many replies ("%R1P," → "&R1PF")
   int stale_before_next = 0;      ///< send a reply with the previous request's trid before the real one
   int wrong_trid_next = 0;        ///< give this many replies a trid no request had
+  int damage_value_next = 0;      ///< make the last value of this many replies unreadable (a digit → 'Q')
   std::chrono::milliseconds delay_next{0};  ///< hold the next reply this long
   Override override_reply;
   int requests_seen = 0;
@@ -240,6 +241,11 @@ class Harness {
       --garble_next;
       const auto comma = reply.find(',');
       if (comma != std::string::npos && comma + 1 < reply.size()) reply[comma + 1] = 'x';
+    }
+    if (damage_value_next > 0) {
+      --damage_value_next;
+      const auto digit = reply.find_last_of("0123456789");
+      if (digit != std::string::npos) reply[digit] = 'Q';
     }
     if (damage_prefix_next > 0 && !reply.empty()) {
       --damage_prefix_next;

@@ -69,6 +69,17 @@ TEST_CASE("a reply whose transaction id was damaged is retried at once, not take
   CHECK(h.trace.noted("damaged"));
 }
 
+TEST_CASE("a reply with a value damaged on the way is retried, not made a decode error") {
+  Harness h;
+  REQUIRE(h.angles().ok());
+  h.damage_value_next = 1;  // "…,1.50000607602910Q": rc 0, but no GeoCOM type reads the value
+  auto a = h.angles();
+  REQUIRE(a.ok());
+  CHECK(h.instrument->channel().stats().garbled_lines == 1);
+  CHECK(h.instrument->channel().stats().retries == 1);
+  CHECK(h.trace.noted("values damaged"));
+}
+
 TEST_CASE("a reply late beyond the attempt timeout is stale after the retry") {
   Harness h;
   REQUIRE(h.angles().ok());

@@ -167,6 +167,8 @@ class RpcChannel {
   void pump();
   void send(std::shared_ptr<Call> call);
   void on_attempt_timeout();
+  /// Another attempt is allowed: attempts left, the link usable, time before the deadline.
+  bool may_retry(const Call& call) const;
   void retry_or_fail(std::shared_ptr<Call> call, hal::Error error);
   /// The reply in flight arrived damaged: abandon the attempt (a real answer
   /// may still come and will be stale) and send again.
