@@ -77,12 +77,14 @@ struct DriverNotes {
   bool any_recovery = false;  ///< a retry, wake-up or stale reply in this span
 
   void scan(const std::string& text) {
-    static const std::array<std::pair<const char*, const char*>, 7> kinds{{{"retrying ", "retries"},
+    static const std::array<std::pair<const char*, const char*>, 9> kinds{{{"retrying ", "retries"},
                                                                            {"stale reply", "stale_replies"},
                                                                            {"late reply", "stale_replies"},
                                                                            {"waking it", "wake_ups"},
                                                                            {"timeout: ", "timeouts"},
-                                                                           {"undecodable line", "garbled_lines"},
+                                                                           {"undecodable line", "damaged_replies"},
+                                                                           {"values damaged", "damaged_replies"},
+                                                                           {"no recent request had", "damaged_replies"},
                                                                            {"link lost", "link_losses"}}};
     any_recovery = false;
     for (const auto& [needle, name] : kinds) {
@@ -122,6 +124,7 @@ struct Soak {
   std::map<std::string, std::uint64_t> outcomes;       ///< per outcome
   std::map<std::string, std::uint64_t> per_operation;  ///< "<method> <outcome>"
   std::map<std::string, double> slowest_s;             ///< per method
+  std::map<std::string, std::string> example;          ///< the first error message per outcome
   double slowest_recovery_s = 0.0;
   std::uint64_t failures = 0;
   std::uint64_t implausible = 0;
@@ -185,6 +188,7 @@ struct Soak {
     if (const auto* e = std::get_if<protocol_client::CallError>(&result)) {
       failure = kTypedErrors.count(e->stable_code()) == 0;
       outcome = failure ? "untyped_error" : "error:" + e->stable_code();
+      example.emplace(outcome, e->message);
     } else {
       outcome = notes.any_recovery ? "ok_after_retry" : "ok";
       if (aimed && !plausible(std::get<json>(result), aimed->first, aimed->second)) ++implausible;
@@ -235,7 +239,7 @@ int run(const Options& o) {
     std::fprintf(stderr, "tachy-lab link-soak: %s\n", e.what());
     return 1;
   }
-  Soak soak{*rig, nullptr, {}, {}, {}, 0.0, 0, 0, {}, TraceTail(rig->trace_path())};
+  Soak soak{*rig, nullptr, {}, {}, {}, {}, 0.0, 0, 0, {}, TraceTail(rig->trace_path())};
   soak.reconnect();
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> hz_of(-0.25, 0.35), v_of(1.35, 1.7);
@@ -268,6 +272,7 @@ int run(const Options& o) {
               {"faults", rig_options.emulator_args},
               {"outcomes", soak.outcomes},
               {"per_operation", soak.per_operation},
+              {"first_error_messages", soak.example},
               {"driver_notes", soak.notes.counts},
               {"implausible_successes", soak.implausible},
               {"slowest_answer_s", soak.slowest_s},
@@ -286,6 +291,8 @@ int run(const Options& o) {
     for (const auto& [name, n] : soak.per_operation) {
       std::printf("    %-44s %8llu\n", name.c_str(), static_cast<unsigned long long>(n));
     }
+    std::printf("  first message of each error:\n");
+    for (const auto& [name, text] : soak.example) std::printf("    %-28s %s\n", name.c_str(), text.c_str());
     std::printf("  driver notes (GeoCOM trace):\n");
     for (const auto& [name, n] : soak.notes.counts) {
       std::printf("    %-28s %8llu\n", name.c_str(), static_cast<unsigned long long>(n));
