@@ -344,10 +344,11 @@ TEST_CASE("dropped and corrupted reply bytes end in retries that succeed or type
 }
 
 TEST_CASE("replies delayed beyond the query timeout are retried and the late replies discarded as stale") {
-  // Some replies 3.2 s late: that attempt times out at 3 s, its retry meets
+  // Some replies 3.8 s late: that attempt times out at 3 s, its retry meets
   // the late reply (stale: another transaction id) and then its own answer.
+  // 0.8 s beyond the timeout, so that a loaded machine cannot blur the two.
   RemovedAtEnd cleanup{work_dir("delay")};
-  GeoComRig rig(rig_options("delay", GeoComLinkKind::pty, {"--delay-ms", "3200", "--delay-rate", "0.15"}));
+  GeoComRig rig(rig_options("delay", GeoComLinkKind::pty, {"--delay-ms", "3800", "--delay-rate", "0.15"}));
   const auto outcomes = exercise(rig, "aams");
   const auto trace = read_file(rig.trace_path());
   MESSAGE("delayed replies: " << outcomes.ok << " ok, " << outcomes.errors << " typed errors");
