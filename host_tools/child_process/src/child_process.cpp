@@ -75,6 +75,14 @@ int ChildProcess::stop(std::chrono::milliseconds grace) {
   return *status_;
 }
 
+void ChildProcess::kill() {
+  if (!running()) return;
+  ::kill(pid_, SIGKILL);
+  int status = 0;
+  ::waitpid(pid_, &status, 0);
+  status_ = status;
+}
+
 void ChildProcess::signal(int signal) {
   if (running()) ::kill(pid_, signal);
 }

@@ -37,6 +37,8 @@ class ChildProcess {
   /// SIGTERM, up to `grace` for it to exit, then SIGKILL; returns the wait
   /// status (or -1 when it was reaped already).
   int stop(std::chrono::milliseconds grace = std::chrono::milliseconds(2000));
+  /// SIGKILL and reap: a crash, no chance to clean up.
+  void kill();
   /// Sends `signal` without waiting (SIGSTOP/SIGCONT to freeze a program).
   void signal(int signal);
 
