@@ -66,10 +66,11 @@ endif()
 if(NOT CMAKE_CROSSCOMPILING)
   file(GLOB system_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/system/*_test.cpp)
   foreach(source ${system_sources})
-    tachy_add_test(${source} tachy::app tachy::protocol_client)
+    tachy_add_test(${source} tachy::app tachy::protocol_client tachy::child_process)
     get_filename_component(stem ${source} NAME_WE)
-    target_compile_definitions(system_${stem} PRIVATE TACHY_TACHYD_PATH="$<TARGET_FILE:tachyd>")
-    add_dependencies(system_${stem} tachyd)
+    target_compile_definitions(system_${stem} PRIVATE TACHY_TACHYD_PATH="$<TARGET_FILE:tachyd>"
+                                                      TACHY_GEOCOM_SIM_PATH="$<TARGET_FILE:tachy-geocom-sim>")
+    add_dependencies(system_${stem} tachyd tachy-geocom-sim)
   endforeach()
   target_compile_definitions(system_tachy_lab_bench_test PRIVATE TACHY_LAB_PATH="$<TARGET_FILE:tachy-lab>")
   add_dependencies(system_tachy_lab_bench_test tachy-lab)
@@ -102,4 +103,17 @@ if(NOT CMAKE_CROSSCOMPILING)
            COMMAND tachy-lab load --tachyd $<TARGET_FILE:tachyd> --clients 16 --requests 60 --scan-points 4)
   set_tests_properties("host_tools/tachy_lab: load smoke" PROPERTIES
       PASS_REGULAR_EXPRESSION "load: passed" FAIL_REGULAR_EXPRESSION "load: FAILED" TIMEOUT 120)
+endif()
+
+# The GeoCOM link-fault soak (issue #12 §3), short: a few hundred operations
+# of tachyd --hal geocom against tachy-geocom-sim with intermittent faults
+# (lost replies left out: each costs a whole positioning timeout). The full
+# soak is `tachy-lab link-soak` (docs/geocom.md).
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME "host_tools/tachy_lab: link-soak short"
+           COMMAND tachy-lab link-soak --ops 300 --lose-rate 0 --delay-rate 0.004 --sleep-rate 0.02
+                   --disconnect-rate 0.005 --drop-rate 2e-4 --corrupt-rate 2e-4
+                   --tachyd $<TARGET_FILE:tachyd> --geocom-sim $<TARGET_FILE:tachy-geocom-sim>)
+  set_tests_properties("host_tools/tachy_lab: link-soak short" PROPERTIES
+      PASS_REGULAR_EXPRESSION "link soak: PASS" TIMEOUT 120)
 endif()

@@ -8,10 +8,7 @@
 // the baseline: the ratio of wall time to instrument time shows whether the
 // load disturbed the scan's pacing. Reports per-method outcomes, p50/p99
 // latency and tachyd's RSS growth (/proc/PID/status VmRSS).
-#include <fcntl.h>
 #include <fmt/format.h>
-#include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -25,12 +22,12 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
-#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "lab_command.hpp"
+#include "tachy/child_process/child_process.hpp"
 #include "tachy/protocol_client/client.hpp"
 
 namespace tachy::lab {
@@ -57,62 +54,30 @@ struct Options {
 };
 
 /// tachyd as a child process, its output in a log file in its own journal
-/// directory; killed when this goes away.
+/// directory; stopped when this goes away.
 class Daemon {
  public:
   Daemon(const std::string& tachyd, double time_scale, int max_clients)
-      : dir_(fs::temp_directory_path() / fmt::format("tachy-load-{}", getpid())) {
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    const std::string log = (dir_ / "tachyd.log").string();
-    const std::string journal = dir_.string();
-    const std::string scale = fmt::format("{}", time_scale);
-    const std::string cap = std::to_string(max_clients);
-    pid_ = fork();
-    if (pid_ == 0) {
-      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd >= 0) {
-        dup2(fd, STDOUT_FILENO);
-        dup2(fd, STDERR_FILENO);
-      }
-      execl(tachyd.c_str(), tachyd.c_str(), "--hal", "sim", "--listen", "127.0.0.1:0", "--journal", journal.c_str(),
-            "--time-scale", scale.c_str(), "--max-clients", cap.c_str(), static_cast<char*>(nullptr));
-      _exit(127);
-    }
-  }
+      : dir_(prepared(fs::temp_directory_path() / fmt::format("tachy-load-{}", getpid()))),
+        process_(tachyd,
+                 {"--hal", "sim", "--listen", "127.0.0.1:0", "--journal", dir_.string(), "--time-scale",
+                  fmt::format("{}", time_scale), "--max-clients", std::to_string(max_clients)},
+                 dir_ / "tachyd.log") {}
   ~Daemon() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);
-      int status = 0;
-      waitpid(pid_, &status, 0);
-    }
+    process_.stop();
     std::error_code ignored;
     fs::remove_all(dir_, ignored);
   }
   Daemon(const Daemon&) = delete;
   Daemon& operator=(const Daemon&) = delete;
 
-  pid_t pid() const { return pid_; }
+  pid_t pid() const { return process_.pid(); }
 
   /// The port from tachyd's "listening on 127.0.0.1:PORT" line.
-  std::optional<std::uint16_t> wait_for_port() const {
-    static const std::regex listening{R"(listening on 127\.0\.0\.1:(\d+))"};
-    for (int i = 0; i < 2000 && pid_ > 0; ++i) {
-      std::ifstream in(dir_ / "tachyd.log");
-      std::string line;
-      while (std::getline(in, line)) {
-        std::smatch m;
-        if (std::regex_search(line, m, listening)) return static_cast<std::uint16_t>(std::stoi(m[1]));
-      }
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) return std::nullopt;
-      std::this_thread::sleep_for(10ms);
-    }
-    return std::nullopt;
-  }
+  std::optional<std::uint16_t> wait_for_port() const { return child_process::wait_for_tachyd_port(process_, 20s); }
 
   long rss_kb() const {
-    std::ifstream status(fmt::format("/proc/{}/status", pid_));
+    std::ifstream status(fmt::format("/proc/{}/status", process_.pid()));
     std::string key;
     while (status >> key) {
       if (key == "VmRSS:") {
@@ -126,8 +91,15 @@ class Daemon {
   }
 
  private:
+  /// An empty directory at `dir` (an earlier run's files removed).
+  static fs::path prepared(fs::path dir) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+  }
+
   fs::path dir_;
-  pid_t pid_ = -1;
+  child_process::ChildProcess process_;
 };
 
 /// How each call ended, per method.

@@ -1,24 +1,20 @@
 // SPDX-License-Identifier: Apache-2.0
 // The real tachyd binary as a child process, for system tests: started with
 // the given arguments, its output in a log file (a pipe would need draining),
-// its port read from the "listening on 127.0.0.1:PORT" log line.
+// its port read from the "listening on 127.0.0.1:PORT" log line. A thin face
+// on host_tools/child_process (shared with tachy-lab's load and soak tools).
 #pragma once
 
-#include <doctest/doctest.h>
-
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
+#include <sys/types.h>
 
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
-#include <fstream>
 #include <optional>
-#include <regex>
 #include <string>
-#include <thread>
 #include <vector>
+
+#include "tachy/child_process/child_process.hpp"
 
 namespace tachy::testing {
 
@@ -27,75 +23,28 @@ class TachydProcess {
   /// Starts `tachyd` with `args` (the program name is added), writing its
   /// output to `log`.
   TachydProcess(const std::string& tachyd, const std::vector<std::string>& args, std::filesystem::path log)
-      : log_(std::move(log)) {
-    std::filesystem::remove(log_);  // so that an earlier run's "listening" line cannot be read
-    std::vector<std::string> argv_strings{tachyd};
-    argv_strings.insert(argv_strings.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& arg : argv_strings) argv.push_back(arg.data());
-    argv.push_back(nullptr);
-    pid_ = fork();
-    REQUIRE(pid_ >= 0);
-    if (pid_ == 0) {
-      const int fd = ::open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd >= 0) {
-        dup2(fd, STDERR_FILENO);
-        dup2(fd, STDOUT_FILENO);
-      }
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-  }
+      : process_(tachyd, args, std::move(log)) {}
   ~TachydProcess() { kill_now(); }
   TachydProcess(const TachydProcess&) = delete;
   TachydProcess& operator=(const TachydProcess&) = delete;
 
   /// The port from the "listening on 127.0.0.1:PORT" log line.
   std::optional<std::uint16_t> wait_for_port(std::chrono::seconds timeout) {
-    static const std::regex listening{R"(listening on 127\.0\.0\.1:(\d+))"};
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-      std::ifstream in(log_);
-      std::string line;
-      while (std::getline(in, line)) {
-        std::smatch m;
-        if (std::regex_search(line, m, listening)) return static_cast<std::uint16_t>(std::stoi(m[1]));
-      }
-      if (!running()) return std::nullopt;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return std::nullopt;
+    return child_process::wait_for_tachyd_port(process_, timeout);
   }
 
   /// True while the process has not exited (reaps it once it has).
-  bool running() {
-    if (pid_ <= 0) return false;
-    int status = 0;
-    if (waitpid(pid_, &status, WNOHANG) == pid_) {
-      pid_ = -1;
-      return false;
-    }
-    return true;
-  }
+  bool running() { return process_.running(); }
 
-  void kill_now() {
-    if (pid_ <= 0) return;
-    ::kill(pid_, SIGKILL);
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    pid_ = -1;
-  }
+  void kill_now() { process_.kill(); }
 
-  pid_t pid() const { return pid_; }
+  /// The child's pid, -1 once it has been reaped.
+  pid_t pid() { return process_.running() ? process_.pid() : -1; }
 
-  std::string log_text() const {
-    std::ifstream in(log_);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  }
+  std::string log_text() const { return process_.log_text(); }
 
  private:
-  std::filesystem::path log_;
-  pid_t pid_ = -1;
+  child_process::ChildProcess process_;
 };
 
 }  // namespace tachy::testing
