@@ -18,10 +18,16 @@ tachy_fuzz_target(protocol_codec tachy::protocol)
 tachy_fuzz_target(mesh tachy::mesh_io)
 tachy_fuzz_target(profile tachy::sim_hal)
 tachy_fuzz_target(geocom_reply tachy::geocom_codec)
-# The daemon's own targets need tachy::app (Asio coroutines) to build with
-# clang 14 against libstdc++ 12, which has not been verified yet: opt in.
+# The daemon's own targets link tachy::app (Asio coroutines): opt in, they
+# take a long clang build.
 option(TACHY_FUZZ_APP "Also build the fuzz targets that link tachy::app (config file, whole session)" OFF)
 if(TACHY_FUZZ_APP)
+  # clang 14 cannot emit -fsanitize=function's prologue data for coroutine
+  # parts placed in other sections ("Cannot represent a difference across
+  # sections", llvm-project issue 49689); the rest of UBSan stays on.
+  foreach(coroutine_library tachy_app tachy_geocom)
+    target_compile_options(${coroutine_library} PRIVATE -fno-sanitize=function)
+  endforeach()
   tachy_fuzz_target(daemon_options tachy::app)
   tachy_fuzz_target(daemon_session tachy::app)
 endif()
