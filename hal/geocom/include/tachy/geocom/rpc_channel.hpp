@@ -198,7 +198,6 @@ class RpcChannel {
   bool started_ = false;
   bool leading_lf_ = true;  ///< the next request clears the instrument's buffer
   unsigned open_failures_ = 0;
-  unsigned probe_attempts_left_ = 0;
   unsigned silent_timeouts_ = 0;
   unsigned link_epoch_ = 0;  ///< bumps on every close: stale reads and writes find another
   std::uint64_t attempt_serial_ = 0;
