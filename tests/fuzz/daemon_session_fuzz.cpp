@@ -4,6 +4,7 @@
 // that sends the bytes and half-closes, as `nc -q` does. The daemon must
 // answer and close the connection within a deadline (a hang is a finding),
 // and must still answer a ping afterwards.
+#include <boost/asio/buffers_iterator.hpp>
 #include <boost/asio/connect.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
