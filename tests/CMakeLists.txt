@@ -99,8 +99,15 @@ set_tests_properties("host_tools/tachy_lab: budget rejects a distance out of ran
 # every request answered, RSS growth bounded. The full run (64 × 10 000) is in
 # docs/results.md. Host only: the tool starts tachyd as a child process.
 if(NOT CMAKE_CROSSCOMPILING)
+  # The RSS growth bound holds in release builds; under ASan the allocator's
+  # quarantine makes RSS count freed memory, so there it is not a bound on tachyd.
+  set(tachy_load_rss_limit "")
+  if(CMAKE_CXX_FLAGS MATCHES "sanitize=[a-z,]*address")
+    set(tachy_load_rss_limit --max-rss-growth-kb 4194304)
+  endif()
   add_test(NAME "host_tools/tachy_lab: load smoke"
-           COMMAND tachy-lab load --tachyd $<TARGET_FILE:tachyd> --clients 16 --requests 60 --scan-points 4)
+           COMMAND tachy-lab load --tachyd $<TARGET_FILE:tachyd> --clients 16 --requests 60 --scan-points 4
+                   ${tachy_load_rss_limit})
   set_tests_properties("host_tools/tachy_lab: load smoke" PROPERTIES
       PASS_REGULAR_EXPRESSION "load: passed" FAIL_REGULAR_EXPRESSION "load: FAILED" TIMEOUT 120)
 endif()

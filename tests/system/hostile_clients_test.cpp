@@ -56,12 +56,18 @@ constexpr unsigned kMaxClients = 16;
 constexpr std::size_t kMaxLineBytes = 65536;
 constexpr auto kAnswerTimeout = 5000ms;
 /// Bound on tachyd's RSS growth while one hostile client works (measured:
-/// under 7 MiB in release). ASan keeps freed memory in its quarantine (up to
-/// 256 MiB), so there RSS also counts what was allocated and freed.
-#if defined(__SANITIZE_ADDRESS__)
-constexpr long kRssGrowthBoundKb = 128 * 1024;
-#else
+/// under 7 MiB in release).
 constexpr long kRssGrowthBoundKb = 16 * 1024;
+/// A subscriber that does not read for a few seconds at 50 Hz: far below the 2 MiB event budget.
+constexpr long kIdleSubscriberGrowthBoundKb = 4096;
+/// The RSS bounds hold in the release build (the README's test command runs
+/// them). Under ASan the allocator keeps freed memory in its quarantine (256
+/// MiB by default) and pads every block, so RSS measures the allocator, not
+/// tachyd (386 MB for the 4 MiB-queue case); there the growth is reported only.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kRssIsMeaningful = false;
+#else
+constexpr bool kRssIsMeaningful = true;
 #endif
 
 std::string request_line(const std::string& method, const json& id = 1, const json& params = nullptr) {
@@ -637,7 +643,7 @@ TEST_CASE("hostile batches: bounded in members and line length and reply size") 
     CHECK(c->wait_closed(10000ms));
     const long growth_kb = rss_kb(harness().daemon().pid()) - rss_before;
     MESSAGE("tachyd RSS growth after the oversized batch reply: " << growth_kb << " kB");
-    CHECK(growth_kb < kRssGrowthBoundKb);
+    if (kRssIsMeaningful) CHECK(growth_kb < kRssGrowthBoundKb);
   }
   check_still_serving();
 }
@@ -886,7 +892,8 @@ TEST_CASE("hostile connections: silent and slow and vanishing and flooding and n
     const long rss_before = rss_kb(harness().daemon().pid());
     std::this_thread::sleep_for(std::chrono::seconds(kIdleTimeoutS + 1));  // not reading, past the idle timeout
     const long growth_kb = rss_kb(harness().daemon().pid()) - rss_before;
-    CHECK(growth_kb < 4096);  // a few seconds at 50 Hz: far below the 2 MiB event budget
+    MESSAGE("tachyd RSS growth for a subscriber that does not read: " << growth_kb << " kB");
+    if (kRssIsMeaningful) CHECK(growth_kb < kIdleSubscriberGrowthBoundKb);
     int angles = 0;
     for (int i = 0; i < 20; ++i) {
       const json event = next_answer(*subscriber);
@@ -906,7 +913,7 @@ TEST_CASE("hostile connections: silent and slow and vanishing and flooding and n
     CHECK(reader->wait_closed(10000ms));
     const long growth_kb = rss_kb(harness().daemon().pid()) - rss_before;
     MESSAGE("tachyd RSS growth for a client that stopped reading: " << growth_kb << " kB");
-    CHECK(growth_kb < kRssGrowthBoundKb);
+    if (kRssIsMeaningful) CHECK(growth_kb < kRssGrowthBoundKb);
   }
   check_still_serving();
 }
