@@ -105,7 +105,7 @@ TEST_CASE("robust line finds the straight part beyond a fillet that fools the pl
   const double r = 0.03;
   w.depth = [r](double, double v) {
     const double q = std::max(r - v, 0.0);
-    return r - std::sqrt(r * r - q * q);
+    return r - std::sqrt(std::max(r * r - q * q, 0.0));  // q = r: with an FMA (aarch64) r·r − q·q can come out just below 0
   };
   const double plain = error_of(corner_test::run(corner_test::options_for(CornerMethod::support_line, w), w), w);
   CHECK(plain > 5e-3);
@@ -125,7 +125,7 @@ TEST_CASE("robust plane keeps the shallow start of a rounded edge out of its pla
   const double r = 0.03;
   w.depth = [r](double u, double v) {
     const double q = std::min(std::hypot(std::max(r - u, 0.0), std::max(r - v, 0.0)), r);
-    return r - std::sqrt(r * r - q * q);
+    return r - std::sqrt(std::max(r * r - q * q, 0.0));  // q = r: with an FMA (aarch64) r·r − q·q can come out just below 0
   };
   const int tests = 40;
   double sum = 0.0, depth_sum = 0.0;
@@ -135,6 +135,10 @@ TEST_CASE("robust plane keeps the shallow start of a rounded edge out of its pla
     auto o = corner_test::options_for(CornerMethod::robust_plane, w);
     o.seed = static_cast<std::uint64_t>(k);
     const auto step = corner_test::run(o, w);
+    if (const auto* failure = std::get_if<core::CornerFailure>(&step)) {
+      MESSAGE("test " << k << ": " << failure->code << ": " << failure->message);
+      continue;
+    }
     if (!std::holds_alternative<core::CornerResult>(step)) continue;
     ++results;
     const auto& res = std::get<core::CornerResult>(step);
