@@ -230,11 +230,24 @@ std::optional<std::size_t> ParamReader::array_size(const json& value, std::strin
 
 std::vector<double> ParamReader::number_array(std::string_view name, std::size_t min_count, std::size_t max_count) {
   const json* value = lookup(name, true);
-  if (value == nullptr || !array_size(*value, name, "numbers", min_count, max_count)) return {};
+  if (value == nullptr) return {};
+  return numbers_of(*value, name, min_count, max_count);
+}
+
+std::optional<std::vector<double>> ParamReader::optional_number_array(std::string_view name, std::size_t min_count,
+                                                                      std::size_t max_count) {
+  const json* value = lookup(name, false);
+  if (value == nullptr) return std::nullopt;
+  return numbers_of(*value, name, min_count, max_count);
+}
+
+std::vector<double> ParamReader::numbers_of(const json& value, std::string_view name, std::size_t min_count,
+                                            std::size_t max_count) {
+  if (!array_size(value, name, "numbers", min_count, max_count)) return {};
   std::vector<double> numbers;
-  numbers.reserve(value->size());
-  for (std::size_t i = 0; i < value->size(); ++i) {
-    Read<double> element = read_number((*value)[i]);
+  numbers.reserve(value.size());
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    Read<double> element = read_number(value[i]);
     if (!element.value) {
       fail(fmt::format("{}[{}]", name, i), std::move(element.reason));
       return {};

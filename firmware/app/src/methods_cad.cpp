@@ -53,16 +53,7 @@ mesh_io::ImportOptions read_import_options(ParamReader& p) {
 }
 
 nlohmann::json import_json(const mesh_io::ImportOptions& import) {
-  return {{"unit_scale", import.unit_scale}, {"up_axis", import.up_axis == mesh_io::UpAxis::y ? "y" : "z"}};
-}
-
-std::string format_name(mesh_io::MeshFormat format) {
-  switch (format) {
-    case mesh_io::MeshFormat::obj: return "obj";
-    case mesh_io::MeshFormat::stl: return "stl";
-    case mesh_io::MeshFormat::ply: return "ply";
-  }
-  return "obj";
+  return {{"unit_scale", import.unit_scale}, {"up_axis", std::string(mesh_io::to_string(import.up_axis))}};
 }
 
 using BuiltModel = std::variant<std::shared_ptr<const core::CadModel>, RpcFailure>;
@@ -143,7 +134,7 @@ void register_cad_methods(MethodTable& methods, Services& services, std::shared_
                 };
                 auto built = co_await build_on_worker(*state, std::move(work));
                 if (auto* failure = std::get_if<RpcFailure>(&built)) co_return *failure;
-                nlohmann::json origin = {{"origin", "file"}, {"path", path}, {"format", format_name(*format)}};
+                nlohmann::json origin = {{"origin", "file"}, {"path", path}, {"format", std::string(mesh_io::to_string(*format))}};
                 origin.update(import_json(import));
                 co_return install(*state, controller, std::get<std::shared_ptr<const core::CadModel>>(std::move(built)),
                                   std::move(origin));
@@ -176,7 +167,7 @@ void register_cad_methods(MethodTable& methods, Services& services, std::shared_
           }
           if (state->upload->format != format) {
             co_return invalid_param("format", fmt::format("upload {} was started as {}", *upload_id,
-                                                          format_name(state->upload->format)));
+                                                          std::string(mesh_io::to_string(state->upload->format))));
           }
           already = state->upload->bytes.size();
         }
@@ -202,7 +193,7 @@ void register_cad_methods(MethodTable& methods, Services& services, std::shared_
         }
         PendingCadUpload upload = std::move(*state->upload);
         state->upload.reset();
-        const std::string source = fmt::format("upload {} ({})", upload.upload_id, format_name(format));
+        const std::string source = fmt::format("upload {} ({})", upload.upload_id, mesh_io::to_string(format));
         const std::size_t size = upload.bytes.size();
         std::function<BuiltModel()> work = [bytes = std::move(upload.bytes), format, import, source]() {
           return build_model(mesh_io::parse_mesh(bytes, format, import, cad_parse_limits()), source);
@@ -210,7 +201,7 @@ void register_cad_methods(MethodTable& methods, Services& services, std::shared_
         auto built = co_await build_on_worker(*state, std::move(work));
         if (auto* failure = std::get_if<RpcFailure>(&built)) co_return *failure;
         nlohmann::json origin = {{"origin", "upload"}, {"upload_id", upload.upload_id}, {"bytes", size},
-                                 {"format", format_name(format)}};
+                                 {"format", std::string(mesh_io::to_string(format))}};
         origin.update(import_json(import));
         co_return install(*state, controller, std::get<std::shared_ptr<const core::CadModel>>(std::move(built)),
                           std::move(origin));

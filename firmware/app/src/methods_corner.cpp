@@ -29,8 +29,6 @@
 
 namespace tachy::app {
 
-hal::EdmMode read_edm_mode(protocol::ParamReader& p, std::string_view field);  // methods_instrument.cpp
-
 namespace corner_detail {
 
 namespace asio = boost::asio;
@@ -183,12 +181,7 @@ void register_corner_methods(MethodTable& methods, Services& services) {
         auto& o = request.options;
         const std::string method = p.enumeration("method", kMethods);
         auto target = p.object("target");
-        // ParamReader has no optional array getter; ask the raw params whether
-        // the target is a pixel (the reader still validates it).
-        const bool by_pixel = params.is_object() && params.contains("target") && params["target"].is_object() &&
-                              params["target"].contains("pixel");
-        std::optional<std::vector<double>> pixel;
-        if (by_pixel) pixel = target.number_array("pixel", 2, 2);
+        const auto pixel = target.optional_number_array("pixel", 2, 2);
         const auto hz = target.optional_number_in("hz", -kTwoPi, kTwoPi);
         const auto v = target.optional_number_in("v", 0.0, kPi);
         const auto face = p.optional_enumeration("face", kFaces);

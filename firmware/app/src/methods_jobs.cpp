@@ -22,8 +22,6 @@ using protocol::ParamReader;
 using protocol::RpcError;
 using protocol::RpcFailure;
 
-hal::EdmMode read_edm_mode(ParamReader& p, std::string_view field);  // methods_instrument.cpp
-
 namespace {
 
 constexpr std::array<std::string_view, 2> kOrders{"given", "tsp"};

@@ -25,8 +25,6 @@
 
 namespace tachy::app {
 
-hal::EdmMode read_edm_mode(protocol::ParamReader& p, std::string_view field);  // methods_instrument.cpp
-
 namespace register_detail {
 
 namespace asio = boost::asio;
@@ -172,13 +170,11 @@ JobBody corner_body(core::CornerRegistrationProcedure procedure, hal::EdmMode mo
 /// Fig. 6.4: the CAD corner by vertex, by a point near it, or by three faces.
 /// Every key is read before the choice is judged, so a misspelt one is
 /// reported as unknown rather than as a missing choice.
-std::variant<core::CadCornerSelection, RpcFailure> read_cad_corner(ParamReader& corner, const nlohmann::json& raw) {
+std::variant<core::CadCornerSelection, RpcFailure> read_cad_corner(ParamReader& corner) {
   auto vertex = corner.optional_object("vertex");
   auto near = corner.optional_object("near");
   const auto radius = corner.optional_number_in("radius_m", 1e-3, 10.0);
-  // ParamReader has no optional array getter; the raw params say whether faces is there.
-  std::optional<std::vector<double>> faces;
-  if (raw.contains("faces") && !raw["faces"].is_null()) faces = corner.number_array("faces", 3, 3);
+  const auto faces = corner.optional_number_array("faces", 3, 3);
   std::optional<Eigen::Vector3d> vertex_xyz, near_xyz;
   if (vertex) vertex_xyz = read_xyz(*vertex);
   if (near) near_xyz = read_xyz(*near);
@@ -297,11 +293,7 @@ void register_registration_job_methods(MethodTable& methods, Services& services,
                 auto target = p.object("target");
                 const core::Direction centre = read_direction(target);
                 auto corner = p.object("cad_corner");
-                const nlohmann::json raw_corner =
-                    params.is_object() && params.contains("cad_corner") && params["cad_corner"].is_object()
-                        ? params["cad_corner"]
-                        : nlohmann::json::object();
-                auto selection = read_cad_corner(corner, raw_corner);
+                auto selection = read_cad_corner(corner);
                 core::CornerRegistrationOptions options;
                 if (auto n = p.optional_integer("points", 9, 1000)) options.points = static_cast<std::size_t>(*n);
                 if (auto r = p.optional_number_in("radius_rad", 0.005, 0.5)) options.radius_rad = *r;

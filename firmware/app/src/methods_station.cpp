@@ -39,21 +39,22 @@ nlohmann::json station_json(const Controller& controller, const RegistrationStat
   return out;
 }
 
-bool given(const nlohmann::json& raw, const char* key) { return raw.contains(key) && !raw[key].is_null(); }
-
 /// The orientation: a heading for a levelled station, or a unit quaternion
 /// (as station.get prints it) for any other.
-std::variant<Eigen::Matrix3d, RpcFailure> read_rotation(ParamReader& pose, const nlohmann::json& raw) {
+struct Orientation {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  bool levelled = false;  ///< given as a heading: 4 degrees of freedom
+};
+
+std::variant<Orientation, RpcFailure> read_orientation(ParamReader& pose) {
   const auto heading = pose.optional_number_in("heading_rad", -geometry::kTwoPi, geometry::kTwoPi);
-  std::optional<std::vector<double>> quaternion;
-  // ParamReader has no optional array getter; the raw params say whether it is there.
-  if (given(raw, "quaternion_wxyz")) quaternion = pose.number_array("quaternion_wxyz", 4, 4);
+  const auto quaternion = pose.optional_number_array("quaternion_wxyz", 4, 4);
   if (heading.has_value() == quaternion.has_value()) {
     return invalid_param("pose", "give exactly one of heading_rad (a levelled station) or quaternion_wxyz");
   }
   if (heading) {
     // Hz = 0 looks along the heading, clockwise from CAD +y (core::heading_rad).
-    return Eigen::Matrix3d(Eigen::AngleAxisd(-*heading, Eigen::Vector3d::UnitZ()));
+    return Orientation{Eigen::Matrix3d(Eigen::AngleAxisd(-*heading, Eigen::Vector3d::UnitZ())), true};
   }
   if (quaternion->size() != 4) return invalid_param("pose.quaternion_wxyz", "expected 4 numbers");
   const Eigen::Quaterniond q((*quaternion)[0], (*quaternion)[1], (*quaternion)[2], (*quaternion)[3]);
@@ -61,7 +62,7 @@ std::variant<Eigen::Matrix3d, RpcFailure> read_rotation(ParamReader& pose, const
     return invalid_param("pose.quaternion_wxyz", fmt::format("must be a unit quaternion (its norm is {:.9g})", q.norm()));
   }
   // Normalised, so the tolerance above does not leak into every CAD coordinate.
-  return q.normalized().toRotationMatrix();
+  return Orientation{q.normalized().toRotationMatrix(), false};
 }
 
 }  // namespace station_detail
@@ -86,12 +87,9 @@ void register_station_methods(MethodTable& methods, Services& services, std::sha
                 ParamReader p{params};
                 auto pose = p.object("pose");
                 const auto position = pose.number_array("position", 3, 3);
-                const nlohmann::json raw = params.is_object() && params.contains("pose") && params["pose"].is_object()
-                                               ? params["pose"]
-                                               : nlohmann::json::object();
-                auto rotation = read_rotation(pose, raw);
+                auto orientation_read = read_orientation(pose);
                 if (auto failure = p.finish()) co_return *failure;
-                if (auto* failure = std::get_if<RpcFailure>(&rotation)) co_return *failure;
+                if (auto* failure = std::get_if<RpcFailure>(&orientation_read)) co_return *failure;
                 for (double x : position) {
                   if (!(std::abs(x) <= kCoordinateLimit_m)) {
                     co_return invalid_param("pose.position", fmt::format("coordinates are limited to ±{:g} m",
@@ -99,11 +97,12 @@ void register_station_methods(MethodTable& methods, Services& services, std::sha
                   }
                 }
                 Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-                T.linear() = std::get<Eigen::Matrix3d>(rotation);
+                const auto& orientation = std::get<Orientation>(orientation_read);
+                T.linear() = orientation.R;
                 T.translation() = Eigen::Vector3d(position[0], position[1], position[2]);
                 controller.set_station_pose(T);
                 state->station_origin = {{"source", "station.set"},
-                                         {"dof", given(raw, "heading_rad") ? "4dof" : "6dof"},
+                                         {"dof", orientation.levelled ? "4dof" : "6dof"},
                                          {"time_utc", utc_now_iso8601()}};
                 co_return station_json(controller, *state);
               });

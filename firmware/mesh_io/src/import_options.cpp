@@ -9,6 +9,8 @@ std::optional<UpAxis> up_axis_from_string(std::string_view name) {
   return std::nullopt;
 }
 
+std::string_view to_string(UpAxis axis) { return axis == UpAxis::y ? "y" : "z"; }
+
 void apply_import_options(geometry::TriangleMesh& mesh, const ImportOptions& options) {
   for (auto& v : mesh.vertices) {
     v *= options.unit_scale;

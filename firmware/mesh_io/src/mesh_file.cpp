@@ -85,6 +85,15 @@ std::optional<MeshFormat> mesh_format_from_string(std::string_view name) {
   return std::nullopt;
 }
 
+std::string_view to_string(MeshFormat format) {
+  switch (format) {
+    case MeshFormat::obj: return "obj";
+    case MeshFormat::stl: return "stl";
+    case MeshFormat::ply: return "ply";
+  }
+  return "obj";
+}
+
 std::optional<MeshFormat> mesh_format_from_path(const std::filesystem::path& path) {
   const std::string extension = lower(path.extension().string());
   if (extension.size() < 2) return std::nullopt;

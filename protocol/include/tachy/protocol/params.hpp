@@ -83,6 +83,8 @@ class ParamReader {
 
   /// An array of finite numbers with min_count…max_count elements.
   std::vector<double> number_array(std::string_view name, std::size_t min_count, std::size_t max_count);
+  std::optional<std::vector<double>> optional_number_array(std::string_view name, std::size_t min_count,
+                                                           std::size_t max_count);
 
   /// A nested object, read with the returned reader (paths "params.name.field").
   ParamReader object(std::string_view name);
@@ -110,6 +112,8 @@ class ParamReader {
   void fail(std::string_view name, std::string reason);
   [[nodiscard]] std::string path(std::string_view name) const;
   std::size_t add_scope(const nlohmann::json* object, std::string path);
+  std::vector<double> numbers_of(const nlohmann::json& value, std::string_view name, std::size_t min_count,
+                                 std::size_t max_count);
   std::optional<std::size_t> array_size(const nlohmann::json& value, std::string_view name, std::string_view what,
                                         std::size_t min_count, std::size_t max_count);
   std::vector<ParamReader> read_object_array(const nlohmann::json& value, std::string_view name,

@@ -5,10 +5,13 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include "tachy/app/controller.hpp"
 #include "tachy/app/journal_file.hpp"
 #include "tachy/app/server.hpp"
+#include "tachy/hal/types.hpp"
+#include "tachy/protocol/params.hpp"
 
 namespace tachy::sim {
 class SimInstrument;
@@ -26,6 +29,9 @@ struct Services {
   /// Recomputes the angles stream rate from every session's subscription.
   std::function<void()> update_angles_rate;
 };
+
+/// The optional EDM mode param `field` of a handler (default standard); defined in methods_instrument.cpp.
+hal::EdmMode read_edm_mode(protocol::ParamReader& p, std::string_view field);
 
 void register_system_methods(MethodTable& methods, Services& services);
 void register_instrument_methods(MethodTable& methods, Services& services);

@@ -13,6 +13,7 @@ namespace tachy::mesh_io {
 enum class UpAxis { z, y };
 
 std::optional<UpAxis> up_axis_from_string(std::string_view name);
+std::string_view to_string(UpAxis axis);
 
 struct ImportOptions {
   double unit_scale = 1.0;  ///< metres per file unit: 0.001 for millimetre files

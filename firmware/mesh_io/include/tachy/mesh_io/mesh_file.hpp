@@ -46,6 +46,7 @@ enum class MeshFormat { obj, stl, ply };
 
 /// "obj", "stl" or "ply" (lower case), as on a command line.
 std::optional<MeshFormat> mesh_format_from_string(std::string_view name);
+std::string_view to_string(MeshFormat format);
 
 /// The format named by a path's extension (.obj, .stl, .ply; any letter case).
 std::optional<MeshFormat> mesh_format_from_path(const std::filesystem::path& path);
