@@ -47,6 +47,9 @@ foreach(folder_path ${unit_folders})
   endforeach()
 endforeach()
 
+# White-box test of the Bvh's internal box tests.
+target_include_directories(geometry_bvh_slab_test PRIVATE ${PROJECT_SOURCE_DIR}/firmware/geometry/src)
+
 file(GLOB integration_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*_test.cpp)
 foreach(source ${integration_sources})
   tachy_add_test(${source} ${tachy_integration})

@@ -12,105 +12,13 @@
 #include <stdexcept>
 #include <utility>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
-
+#include "bvh_slab.hpp"
 #include "tachy/geometry/ray_triangle.hpp"
 
 namespace tachy::geometry {
 namespace {
 
 constexpr std::uint32_t kNoTriangle = std::numeric_limits<std::uint32_t>::max();
-
-// Ize 2013: with every slab distance rounded, the far distance enlarged by
-// 1 + 2γ₃ (γₙ = nε/(1 − nε), ε = 2⁻⁵³) is never below the exact one.
-constexpr double kUnitRoundoff = std::numeric_limits<double>::epsilon() * 0.5;
-constexpr double kGamma3 = 3.0 * kUnitRoundoff / (1.0 - 3.0 * kUnitRoundoff);
-constexpr double kRobustFar = 1.0 + 2.0 * kGamma3;
-
-// Two-lane vectors (GCC/Clang vector extension): SSE2 on x86-64, NEON on
-// aarch64, pairs of scalar operations elsewhere. Lane-wise IEEE arithmetic,
-// exactly as scalar code; a node's kWidth boxes take kWidth / 2 of them.
-using Double2 = double __attribute__((vector_size(16)));
-using Float2 = float __attribute__((vector_size(8)));
-
-// Two consecutive floats, widened to double.
-Double2 widen(const float* lanes) {
-#if defined(__SSE2__)
-  // One 8-byte load and one conversion; the generic form below costs five
-  // instructions on x86-64, where 8-byte vectors have no register class.
-  return _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(lanes))));
-#else
-  Float2 narrow;
-  std::memcpy(&narrow, lanes, sizeof narrow);
-  return __builtin_convertvector(narrow, Double2);
-#endif
-}
-
-Double2 splat(double x) { return Double2{x, x}; }
-
-// Bit k set when lane k of t0 ≤ lane k of t1 (either way false for NaN,
-// though hits() never produces one).
-unsigned overlap_bits(Double2 t0, Double2 t1) {
-#if defined(__SSE2__)
-  // cmplepd + movmskpd; the generic form extracts each lane separately.
-  return static_cast<unsigned>(_mm_movemask_pd(_mm_cmple_pd(t0, t1)));
-#else
-  const auto overlap = t0 <= t1;  // lanes all ones or zero
-  return (overlap[0] != 0 ? 1u : 0u) | (overlap[1] != 0 ? 2u : 0u);
-#endif
-}
-
-// The ray in the local frame as the slab test needs it, each value in both
-// lanes. For a zero direction component the inverse is ±∞; a ray lying in a
-// slab's boundary plane then yields 0·∞ = NaN, which the comparisons below
-// ignore (the ray is inside). |direction| ≤ 1 keeps every inverse non-zero,
-// so an unused slot's box (+∞, −∞) gives +∞ entry and −∞ exit: never a hit.
-struct SlabRay {
-  std::array<Double2, 3> origin;
-  std::array<Double2, 3> inv_direction;
-  /// inv_direction·(1 + 2γ₃): folding Ize's factor into the inverse keeps the
-  /// same number of roundings, so the far distance stays conservative.
-  std::array<Double2, 3> inv_direction_far;
-  std::array<int, 3> near_side;  ///< 0: the minimum plane is entered first
-  double t_min_m;
-
-  SlabRay(const Eigen::Vector3d& origin_local, const Eigen::Vector3d& direction, double t_min)
-      : t_min_m(t_min) {
-    for (int i = 0; i < 3; ++i) {
-      const double inverse = 1.0 / direction[i];
-      origin[i] = splat(origin_local[i]);
-      inv_direction[i] = splat(inverse);
-      inv_direction_far[i] = splat(inverse * kRobustFar);
-      near_side[i] = inverse < 0.0 ? 1 : 0;
-    }
-  }
-
-  /// Which of the node's child boxes the ray overlaps within [t_min_m,
-  /// t_max_m] (bit c for child c), and their entry distances.
-  template <typename Node, std::size_t kLanes>
-  unsigned hits(const Node& node, double t_max_m, std::array<double, kLanes>& t_entry_m) const {
-    static_assert(kLanes % 2 == 0, "boxes are tested two at a time");
-    unsigned mask = 0;
-    for (std::size_t half = 0; half < kLanes / 2; ++half) {
-      Double2 t0 = splat(t_min_m);
-      Double2 t1 = splat(t_max_m);
-      for (int i = 0; i < 3; ++i) {
-        const Double2 t_near =
-            (widen(&node.bounds[near_side[i]][i][2 * half]) - origin[i]) * inv_direction[i];
-        const Double2 t_far =
-            (widen(&node.bounds[1 - near_side[i]][i][2 * half]) - origin[i]) * inv_direction_far[i];
-        // Written so that a NaN operand leaves t0/t1 unchanged.
-        t0 = t_near > t0 ? t_near : t0;
-        t1 = t_far < t1 ? t_far : t1;
-      }
-      std::memcpy(&t_entry_m[2 * half], &t0, sizeof t0);
-      mask |= overlap_bits(t0, t1) << (2 * half);
-    }
-    return mask;
-  }
-};
 
 // A child still to visit: the node's offset and count (see Bvh::Node) and the
 // key it was ordered by (entry distance, or squared distance to its box).
@@ -137,10 +45,21 @@ template <bool kAnyHit>
 std::optional<RayHit> Bvh::traverse(const Ray& ray) const {
   if (nodes_.empty()) return std::nullopt;
   const Eigen::Vector3d origin_local = ray.origin - p_mesh_local_;
+  if (detail::SlabRayFloat::accepts(origin_local, ray.direction)) {
+    return traverse_with<kAnyHit>(ray, origin_local,
+                             detail::SlabRayFloat(origin_local, ray.direction, ray.t_min_m));
+  }
+  return traverse_with<kAnyHit>(ray, origin_local,
+                           detail::SlabRayDouble(origin_local, ray.direction, ray.t_min_m));
+}
+
+template <bool kAnyHit, typename SlabRay>
+std::optional<RayHit> Bvh::traverse_with(const Ray& ray, const Eigen::Vector3d& origin_local,
+                                    const SlabRay& slab) const {
   const WatertightRay watertight(origin_local, ray.direction);
-  const SlabRay slab(origin_local, ray.direction, ray.t_min_m);
 
   double best_t_m = ray.t_max_m;
+  auto box_range_end = SlabRay::range_end(best_t_m);
   std::uint32_t best_id = kNoTriangle;  // mesh index; larger than any real one
   TriangleHit best_hit;
 
@@ -153,7 +72,7 @@ std::optional<RayHit> Bvh::traverse(const Ray& ray) const {
   for (;;) {
     if (current.count == 0) {
       const Node& node = nodes_[current.offset];
-      unsigned hit = slab.hits(node, best_t_m, t_entry_m);
+      unsigned hit = slab.hits(node, box_range_end, t_entry_m);
       if (hit != 0) {
         int n = 0;
         for (; hit != 0; hit &= hit - 1) {
@@ -182,6 +101,7 @@ std::optional<RayHit> Bvh::traverse(const Ray& ray) const {
         // hit->t_m ≤ best_t_m here; equal distances go to the lower mesh index.
         if (hit->t_m < best_t_m || tri.id < best_id) {
           best_t_m = hit->t_m;
+          box_range_end = SlabRay::range_end(best_t_m);
           best_id = tri.id;
           best_hit = *hit;
         }

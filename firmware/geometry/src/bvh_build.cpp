@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "bvh_sah_build.hpp"
+#include "bvh_slab.hpp"
 #include "tachy/geometry/bvh.hpp"
 
 namespace tachy::geometry {
@@ -43,17 +44,6 @@ double half_area(const Box& box) {
   const double dz = box[1][2] - box[0][2];
   return dx * dy + dy * dz + dz * dx;
 }
-
-// Nearest float at or below (above) x, so that a float box contains the
-// double box it stands for.
-float float_at_or_below(double x) {
-  if (x < -std::numeric_limits<float>::max()) return -std::numeric_limits<float>::infinity();
-  if (x > std::numeric_limits<float>::max()) return std::numeric_limits<float>::max();
-  const auto f = static_cast<float>(x);
-  return static_cast<double>(f) > x ? std::nextafter(f, -std::numeric_limits<float>::infinity()) : f;
-}
-
-float float_at_or_above(double x) { return -float_at_or_below(-x); }
 
 }  // namespace
 
@@ -179,8 +169,8 @@ void Bvh::collapse(const std::vector<SahNode>& binary, double pad_m) {
     for (int c = 0; c < child_count; ++c) {
       const SahNode& child = binary[children[c]];
       for (int i = 0; i < 3; ++i) {
-        node.bounds[0][i][c] = float_at_or_below(child.box[0][i] - pad_m);
-        node.bounds[1][i][c] = float_at_or_above(child.box[1][i] + pad_m);
+        node.bounds[0][i][c] = detail::float_at_or_below(child.box[0][i] - pad_m);
+        node.bounds[1][i][c] = detail::float_at_or_above(child.box[1][i] + pad_m);
       }
       node.count[c] = child.count;
       if (child.count > 0) {

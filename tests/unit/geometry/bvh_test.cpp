@@ -345,6 +345,41 @@ TEST_CASE("no ray aimed at a grid vertex or edge slips through") {
   CHECK(check_rays(mesh, bvh, rays) == static_cast<int>(rays.size()));
 }
 
+TEST_CASE("rays from far away and nearly axial rays do not slip through a grid edge either") {
+  // The box test runs in float with its own outward rounding, and in double
+  // for directions with a component below 2^-40 (bvh_slab.hpp): far origins
+  // (float rounds a coordinate of 1e5 m by up to 4 mm) and nearly axial
+  // directions are the two cases that rounding has to get right.
+  constexpr int kCells = 64;
+  constexpr double kCell = 0.125;
+  const TriangleMesh mesh = grid(kCells, kCell);
+  const Bvh bvh(mesh);
+  std::mt19937_64 rng(14);
+  std::uniform_int_distribution<int> cell(1, kCells - 1);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Ray> rays;
+  for (int i = 0; i < 4000; ++i) {
+    Eigen::Vector3d target(cell(rng) * kCell, cell(rng) * kCell, 0.0);
+    if (i % 3 == 1) target.x() += 0.5 * kCell;
+    if (i % 3 == 2) target += Eigen::Vector3d(0.25 * kCell, 0.25 * kCell, 0.0);
+    const double side = i % 2 == 0 ? 1.0 : -1.0;
+    Eigen::Vector3d offset;
+    if (i % 4 < 2) {
+      offset = Eigen::Vector3d(u(rng), u(rng), side * (0.05 + std::abs(u(rng))));
+      offset *= i % 4 == 0 ? 1e5 : 1e3;
+    } else {
+      // Nearly straight down or up: x and y components of 1e-15 .. 1e-13.
+      offset = Eigen::Vector3d(1e-13 * u(rng), i % 8 < 4 ? 0.0 : 1e-13 * u(rng), side * 3.0);
+    }
+    rays.push_back(make_ray(target + offset, -offset));
+  }
+  for (const Ray& ray : rays) {
+    REQUIRE(bvh.intersect(ray).has_value());
+    REQUIRE(bvh.occluded(ray));
+  }
+  CHECK(check_rays(mesh, bvh, rays) == static_cast<int>(rays.size()));
+}
+
 TEST_CASE("no ray aimed at a closed box's seams and lattice points slips through") {
   constexpr int kCells = 16;
   const Eigen::Vector3d lo(-2.0, -1.0, -0.5);

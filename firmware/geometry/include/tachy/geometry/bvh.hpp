@@ -112,13 +112,14 @@ class Bvh {
  private:
   /// One interior node: the boxes of up to kWidth children, coordinates laid
   /// out lane by lane so that one traversal step tests all of them with
-  /// two-wide arithmetic; two 64-byte cache lines.
+  /// four-wide arithmetic; two 64-byte cache lines.
   struct alignas(64) Node {
     /// bounds[side][axis][child], side 0 = minimum, 1 = maximum corner; local
     /// frame, padded, then rounded outwards to float: half the memory the
-    /// traversal streams through and still conservative. The slab test itself
-    /// runs in double. An unused slot holds the empty box (+∞, −∞), which no
-    /// ray overlaps.
+    /// traversal streams through and still conservative. The slab test runs
+    /// in float, four children at once, with outward rounding of its own
+    /// (double for the rare ray float cannot take; src/bvh_slab.hpp). An
+    /// unused slot holds the empty box (+∞, −∞), which no ray overlaps.
     std::array<std::array<std::array<float, kWidth>, 3>, 2> bounds;
     /// Interior child: its index into nodes_; leaf: its first triangle.
     std::array<std::uint32_t, kWidth> offset;
@@ -134,8 +135,13 @@ class Bvh {
     std::uint32_t id;  ///< index into TriangleMesh::triangles
   };
 
+  /// Picks the box test for the ray (single precision where that is safe,
+  /// see bvh_slab.hpp) and runs the traversal with it.
   template <bool kAnyHit>
   std::optional<RayHit> traverse(const Ray& ray) const;
+  template <bool kAnyHit, typename SlabRay>
+  std::optional<RayHit> traverse_with(const Ray& ray, const Eigen::Vector3d& origin_local,
+                                 const SlabRay& slab) const;
   /// Lays the binary SAH tree out as 4-wide nodes; boxes padded by pad_m.
   void collapse(const std::vector<detail::SahNode>& binary, double pad_m);
 
