@@ -81,7 +81,7 @@ endif()
 add_test(NAME "host_tools/tachy_lab: sim-uncertainty json"
          COMMAND tachy-lab sim-uncertainty --samples 3 --json)
 set_tests_properties("host_tools/tachy_lab: sim-uncertainty json" PROPERTIES
-    PASS_REGULAR_EXPRESSION "\"table_4_7\".*\"mcs_u_m\"" TIMEOUT 120)
+    PASS_REGULAR_EXPRESSION "\"extended_analytic_u_m\".*\"table_4_7\".*\"extended_analytic_u_m\".*\"mcs_u_m\"" TIMEOUT 120)
 add_test(NAME "host_tools/tachy_lab: sim-uncertainty plot"
          COMMAND tachy-lab sim-uncertainty --samples 2 --plot ${CMAKE_CURRENT_BINARY_DIR}/sim_uncertainty_smoke.svg)
 set_tests_properties("host_tools/tachy_lab: sim-uncertainty plot" PROPERTIES

@@ -3,7 +3,10 @@
 // sec. 4.10.1 — the a-priori round-off model (eqns. 4.15–4.32) against a
 // Monte-Carlo measurement (eqn. 4.34) of a float32 game-engine pipeline and
 // of tachy's float64 simulator, over bounding boxes ±d/2 and incident angles,
-// plus the rows of Table 4.7 and plots like fig. 4.14.
+// plus the rows of Table 4.7 and plots like fig. 4.14. Beside the thesis'
+// model it prints the extended model (roundoff_extended_model.hpp: the
+// thesis' terms plus the rounded angle control parameters and the
+// arithmetic), evaluated on the same scenes' geometry.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -24,6 +27,7 @@
 #include "svg_plot.hpp"
 #include "tachy/geometry/angles.hpp"
 #include "tachy/sim/roundoff_experiment.hpp"
+#include "tachy/sim/roundoff_extended_model.hpp"
 #include "tachy/sim/roundoff_model.hpp"
 
 namespace tachy::lab {
@@ -60,6 +64,7 @@ struct Row {
   double distance_m;
   double alpha_rad;
   double analytic_m;
+  sim::ExtendedRoundoffEstimate extended;
   std::optional<double> mcs_m;  ///< none when it cannot be measured here
   double mcs_plane_m;           ///< eqn. 4.28 path, text output only
   double inputs_only_m;         ///< float32 inputs, exact arithmetic (text only)
@@ -68,6 +73,13 @@ struct Row {
 };
 
 std::string angle_text(double alpha_rad) { return fmt::format("{:.3f}pi", alpha_rad / kPi); }
+
+/// The extended model's arithmetic terms alone (transform, ray, triangle
+/// test): all the float64 experiment has, since its inputs are the reference's.
+double arithmetic_only_m(const sim::ExtendedRoundoffEstimate& e) {
+  return std::sqrt(e.block_i_u_m * e.block_i_u_m + e.block_ii_u_m * e.block_ii_u_m +
+                   e.triangle_test_u_m * e.triangle_test_u_m);
+}
 
 /// float32 rows, then float64 rows, distance-major.
 std::vector<Row> measure_rows(const Options& o) {
@@ -80,10 +92,12 @@ std::vector<Row> measure_rows(const Options& o) {
       const auto mcs = sim::run_roundoff_mcs({x_b, alpha}, o.samples, o.seed);
       f32.push_back(Row{"float32", d, alpha,
                         sim::estimate_roundoff(sim::float32_format(), x_b, alpha, o.k).uc_distance_m,
+                        sim::estimate_extended_roundoff(sim::float32_format(), {x_b, alpha}, o.samples, o.seed, o.k),
                         mcs.u_float32_triangle_m, mcs.u_float32_plane_m, mcs.u_float32_inputs_only_m,
                         mcs.u_float32_angles_only_m, mcs.float32_misses});
       f64.push_back(Row{"float64", d, alpha,
                         sim::estimate_roundoff(sim::float64_format(), x_b, alpha, o.k).uc_distance_m,
+                        sim::estimate_extended_roundoff(sim::float64_format(), {x_b, alpha}, o.samples, o.seed, o.k),
                         f64_measurable ? std::optional<double>(mcs.u_float64_triangle_m) : std::nullopt,
                         mcs.u_float64_plane_m, 0.0, 0.0, mcs.float64_misses});
     }
@@ -96,6 +110,7 @@ struct TableRow {
   ThesisRow thesis;
   double analytic_m;
   double analytic_thesis_decimal_m;  ///< the thesis' decimal reading p = 7
+  sim::ExtendedRoundoffEstimate extended;
   double mcs_m;
   double inputs_only_m;
   double angles_only_m;
@@ -112,6 +127,7 @@ std::vector<TableRow> measure_table(const Options& o) {
         sim::estimate_roundoff(sim::thesis_decimal_format(7, "float32 (decimal p = 7)"), kTableBox_m, t.alpha_rad,
                                o.k)
             .uc_distance_m,
+        sim::estimate_extended_roundoff(sim::float32_format(), {kTableBox_m, t.alpha_rad}, o.samples, o.seed, o.k),
         mcs.u_float32_triangle_m, mcs.u_float32_inputs_only_m, mcs.u_float32_angles_only_m, mcs.mean_distance_m,
         mcs.mean_incidence_rad});
   }
@@ -125,13 +141,42 @@ nlohmann::json to_json(const std::vector<Row>& rows, const std::vector<TableRow>
                            {"distance_m", r.distance_m},
                            {"alpha_rad", r.alpha_rad},
                            {"analytic_u_m", r.analytic_m},
+                           {"extended_analytic_u_m", r.extended.uc_distance_m},
                            {"mcs_u_m", r.mcs_m ? nlohmann::json(*r.mcs_m) : nlohmann::json(nullptr)}});
   }
   for (const auto& t : table) {
     out["table_4_7"].push_back(
-        {{"alpha_rad", t.thesis.alpha_rad}, {"analytic_u_m", t.analytic_m}, {"mcs_u_m", t.mcs_m}});
+        {{"alpha_rad", t.thesis.alpha_rad},
+         {"analytic_u_m", t.analytic_m},
+         {"extended_analytic_u_m", t.extended.uc_distance_m},
+         {"mcs_u_m", t.mcs_m}});
   }
   return out;
+}
+
+/// The lowest and highest MCS / analytic ratio of the float32 rows and Table 4.7.
+struct RatioRange {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = 0.0;
+  void add(double ratio) {
+    lo = std::min(lo, ratio);
+    hi = std::max(hi, ratio);
+  }
+  bool within_two() const { return lo >= 0.5 && hi <= 2.0; }
+};
+
+void print_extended_terms(const std::vector<Row>& rows) {
+  std::printf("extended model, float32 terms (RMS over the scenes; thesis and direction with k, the rest k = 1)\n");
+  std::printf("  %8s  %8s  %12s  %12s  %12s  %12s  %12s  %12s\n", "d [m]", "alpha", "thesis [m]", "d tan a u(v)",
+              "Hz,V [m]", "transform", "ray arith.", "Moller-Tr.");
+  for (const auto& r : rows) {
+    if (r.precision != "float32") continue;
+    const auto& e = r.extended;
+    std::printf("  %8g  %8s  %12.3e  %12.3e  %12.3e  %12.3e  %12.3e  %12.3e\n", r.distance_m,
+                angle_text(r.alpha_rad).c_str(), e.thesis_u_m, e.direction_u_m, e.angles_u_m, e.block_i_u_m,
+                e.block_ii_u_m, e.triangle_test_u_m);
+  }
+  std::printf("\n");
 }
 
 void print_text(const Options& o, const std::vector<Row>& rows, const std::vector<TableRow>& table) {
@@ -139,41 +184,51 @@ void print_text(const Options& o, const std::vector<Row>& rows, const std::vecto
               o.samples, static_cast<unsigned long long>(o.seed));
   std::printf("reference: long double, %d significant bits; bounding box x_b = d/2; analytic with k = %g\n",
               sim::reference_digits(), o.k);
+  std::printf("analytic: the thesis' model (eqns. 4.15-4.32); extended: its terms plus the rounded angles and\n"
+              "the arithmetic (transform, ray, Moller-Trumbore), evaluated on the same scenes\n");
   std::printf("MCS columns: the full pipeline (triangle test), its inputs only rounded (arithmetic exact),\n"
               "its angle control parameters only rounded, and the ray-plane path of eqn. 4.28\n\n");
   for (const char* precision : {"float32", "float64"}) {
     const bool f32 = std::string(precision) == "float32";
     std::printf("%s — %s\n", precision,
                 f32 ? "game-engine pipeline (vertices, transforms, ray in float; Moller-Trumbore)"
-                    : "tachy's simulator (double; watertight ray-triangle test)");
-    std::printf("  %8s %8s  %8s  %12s  %12s  %8s  %12s  %12s  %12s\n", "d [m]", "x_b [m]", "alpha",
-                "analytic [m]", "MCS [m]", "MCS/an.", "inputs [m]", "angles [m]", "eqn 4.28 [m]");
+                    : "tachy's simulator (double; watertight ray-triangle test; extended model's test term: "
+                      "Moller-Trumbore)");
+    std::printf("  %8s %8s  %8s  %12s  %12s  %12s  %8s  %8s  %12s  %12s  %12s  %12s\n", "d [m]", "x_b [m]",
+                "alpha", "analytic [m]", "extended [m]", "MCS [m]", "MCS/an.", "MCS/ext.", "inputs [m]", "angles [m]",
+                "eqn 4.28 [m]", "ext. arith.");
     for (const auto& r : rows) {
       if (r.precision != precision) continue;
+      const double ext = r.extended.uc_distance_m;
       std::string mcs = r.mcs_m ? fmt::format("{:.3e}", *r.mcs_m) : std::string("n/a");
       std::string ratio = r.mcs_m ? fmt::format("{:.2f}", *r.mcs_m / r.analytic_m) : std::string("n/a");
+      std::string ratio_ext = r.mcs_m ? fmt::format("{:.2f}", *r.mcs_m / ext) : std::string("n/a");
       const std::string inputs = f32 ? fmt::format("{:.3e}", r.inputs_only_m) : std::string("-");
       const std::string angles = f32 ? fmt::format("{:.3e}", r.angles_only_m) : std::string("-");
       const std::string misses = r.misses ? fmt::format("  ({} misses)", r.misses) : std::string();
-      std::printf("  %8g %8g  %8s  %12.3e  %12s  %8s  %12s  %12s  %12.3e%s\n", r.distance_m, 0.5 * r.distance_m,
-                  angle_text(r.alpha_rad).c_str(), r.analytic_m, mcs.c_str(), ratio.c_str(), inputs.c_str(),
-                  angles.c_str(), r.mcs_plane_m, misses.c_str());
+      std::printf("  %8g %8g  %8s  %12.3e  %12.3e  %12s  %8s  %8s  %12s  %12s  %12.3e  %12.3e%s\n", r.distance_m,
+                  0.5 * r.distance_m, angle_text(r.alpha_rad).c_str(), r.analytic_m, ext, mcs.c_str(),
+                  ratio.c_str(), ratio_ext.c_str(), inputs.c_str(), angles.c_str(), r.mcs_plane_m,
+                  arithmetic_only_m(r.extended), misses.c_str());
     }
     std::printf("\n");
   }
+  print_extended_terms(rows);
   std::printf("Table 4.7 (float32, x_b = %g m)\n", kTableBox_m);
-  std::printf("  %8s  %12s  %13s  %12s  %8s  %12s  %12s  %10s  %10s  | %14s  %10s\n", "alpha", "analytic [m]",
-              "(p=7 decimal)", "MCS [m]", "MCS/an.", "inputs [m]", "angles [m]", "mean d [m]", "mean alpha",
-              "thesis an. [m]", "thesis MCS");
+  std::printf("  %8s  %12s  %13s  %12s  %12s  %8s  %8s  %12s  %12s  %10s  %10s  | %14s  %10s\n", "alpha",
+              "analytic [m]", "(p=7 decimal)", "extended [m]", "MCS [m]", "MCS/an.", "MCS/ext.", "inputs [m]",
+              "angles [m]", "mean d [m]", "mean alpha", "thesis an. [m]", "thesis MCS");
   for (const auto& t : table) {
-    std::printf("  %8s  %12.3e  %13.3e  %12.3e  %8.2f  %12.3e  %12.3e  %10.2f  %10s  | %14.2e  %10.2e\n",
-                angle_text(t.thesis.alpha_rad).c_str(), t.analytic_m, t.analytic_thesis_decimal_m, t.mcs_m,
-                t.mcs_m / t.analytic_m, t.inputs_only_m, t.angles_only_m, t.mean_distance_m,
-                angle_text(t.mean_incidence_rad).c_str(), t.thesis.analytic_m, t.thesis.mcs_m);
+    std::printf("  %8s  %12.3e  %13.3e  %12.3e  %12.3e  %8.2f  %8.2f  %12.3e  %12.3e  %10.2f  %10s  | %14.2e  %10.2e\n",
+                angle_text(t.thesis.alpha_rad).c_str(), t.analytic_m, t.analytic_thesis_decimal_m,
+                t.extended.uc_distance_m, t.mcs_m, t.mcs_m / t.analytic_m, t.mcs_m / t.extended.uc_distance_m,
+                t.inputs_only_m, t.angles_only_m, t.mean_distance_m, angle_text(t.mean_incidence_rad).c_str(),
+                t.thesis.analytic_m, t.thesis.mcs_m);
   }
 
-  double lo = std::numeric_limits<double>::infinity();
-  double hi = 0.0;
+  RatioRange thesis_ratio;
+  RatioRange extended_ratio;
+  RatioRange f64_arithmetic_ratio;
   double f64_max = 0.0;
   bool f64_known = true;
   for (const auto& r : rows) {
@@ -182,47 +237,82 @@ void print_text(const Options& o, const std::vector<Row>& rows, const std::vecto
       continue;
     }
     if (r.precision == "float32") {
-      lo = std::min(lo, *r.mcs_m / r.analytic_m);
-      hi = std::max(hi, *r.mcs_m / r.analytic_m);
-    } else if (r.distance_m <= 100.0) {
-      f64_max = std::max(f64_max, *r.mcs_m);
+      thesis_ratio.add(*r.mcs_m / r.analytic_m);
+      extended_ratio.add(*r.mcs_m / r.extended.uc_distance_m);
+    } else {
+      f64_arithmetic_ratio.add(*r.mcs_m / arithmetic_only_m(r.extended));
+      if (r.distance_m <= 100.0) f64_max = std::max(f64_max, *r.mcs_m);
     }
   }
   for (const auto& t : table) {
-    lo = std::min(lo, t.mcs_m / t.analytic_m);
-    hi = std::max(hi, t.mcs_m / t.analytic_m);
+    thesis_ratio.add(t.mcs_m / t.analytic_m);
+    extended_ratio.add(t.mcs_m / t.extended.uc_distance_m);
   }
   std::printf("\nChecks (issue #11)\n");
-  std::printf("  float32 MCS/analytic over all rows and Table 4.7: %.2f .. %.2f  -> within 2x: %s\n", lo, hi,
-              (lo >= 0.5 && hi <= 2.0) ? "yes" : "NO");
-  std::printf("  Table 4.7 at %s: analytic %.2e m, MCS %.2e m (thesis ~2e-6 m)\n",
-              angle_text(table.front().thesis.alpha_rad).c_str(), table.front().analytic_m, table.front().mcs_m);
+  std::printf("  float32 MCS/analytic (thesis' model) over all rows and Table 4.7: %.2f .. %.2f  -> within 2x: %s\n",
+              thesis_ratio.lo, thesis_ratio.hi, thesis_ratio.within_two() ? "yes" : "NO");
+  std::printf("  float32 MCS/extended model over all rows and Table 4.7:          %.2f .. %.2f  -> within 2x: %s\n",
+              extended_ratio.lo, extended_ratio.hi, extended_ratio.within_two() ? "yes" : "NO");
+  std::printf("  Table 4.7 at %s: analytic %.2e m, extended %.2e m, MCS %.2e m (thesis ~2e-6 m)\n",
+              angle_text(table.front().thesis.alpha_rad).c_str(), table.front().analytic_m,
+              table.front().extended.uc_distance_m, table.front().mcs_m);
   if (f64_known) {
     std::printf("  float64 MCS, largest for d <= 100 m: %.2e m  -> <= 1e-9 m: %s\n", f64_max,
                 f64_max <= 1e-9 ? "yes" : "NO");
+    std::printf("  float64 MCS / the extended model's arithmetic terms (its inputs are exact): %.2f .. %.2f\n",
+                f64_arithmetic_ratio.lo, f64_arithmetic_ratio.hi);
   } else {
     std::printf("  float64 MCS: not measurable here (long double has no more bits than double)\n");
   }
 }
 
+/// Which of a row's values a plot series shows.
+enum class Quantity { kThesisModel, kExtendedModel, kMcs };
+
+double row_value(const Row& r, Quantity q) {
+  switch (q) {
+    case Quantity::kThesisModel:
+      return r.analytic_m;
+    case Quantity::kExtendedModel:
+      return r.extended.uc_distance_m;
+    case Quantity::kMcs:
+      return r.mcs_m.value_or(std::nan(""));
+  }
+  return std::nan("");
+}
+
+std::string quantity_label(Quantity q) {
+  switch (q) {
+    case Quantity::kThesisModel:
+      return "analytic ";
+    case Quantity::kExtendedModel:
+      return "extended ";
+    case Quantity::kMcs:
+      return "MCS ";
+  }
+  return {};
+}
+
 std::vector<PlotPanel> make_plots(const std::vector<Row>& rows) {
-  auto series_over_box = [&](const std::string& precision, bool mcs, bool dashed) {
+  // One series per incident angle over the box, float32.
+  auto series_over_box = [&](Quantity q, bool dashed) {
     std::vector<PlotSeries> out;
     for (std::size_t a = 0; a < kAngles_rad.size(); ++a) {
       PlotSeries s;
-      s.label = (mcs ? "MCS " : "analytic ") + angle_text(kAngles_rad[a]);
+      s.label = quantity_label(q) + angle_text(kAngles_rad[a]);
       s.color = static_cast<int>(a);
       s.dashed = dashed;
       for (const auto& r : rows) {
-        if (r.precision != precision || r.alpha_rad != kAngles_rad[a]) continue;
+        if (r.precision != "float32" || r.alpha_rad != kAngles_rad[a]) continue;
         s.x.push_back(0.5 * r.distance_m);
-        s.y.push_back(mcs ? r.mcs_m.value_or(std::nan("")) : r.analytic_m);
+        s.y.push_back(row_value(r, q));
       }
       out.push_back(std::move(s));
     }
     return out;
   };
-  auto series_over_angle = [&](bool mcs) {
+  // One series per box over the incident angle, float32.
+  auto series_over_angle = [&](Quantity q) {
     std::vector<PlotSeries> out;
     for (std::size_t d = 0; d < kDistances_m.size(); ++d) {
       PlotSeries s;
@@ -231,51 +321,83 @@ std::vector<PlotPanel> make_plots(const std::vector<Row>& rows) {
       for (const auto& r : rows) {
         if (r.precision != "float32" || r.distance_m != kDistances_m[d]) continue;
         s.x.push_back(r.alpha_rad / kPi);
-        s.y.push_back(mcs ? r.mcs_m.value_or(std::nan("")) : r.analytic_m);
+        s.y.push_back(row_value(r, q));
       }
       out.push_back(std::move(s));
     }
     return out;
   };
+  // A model (solid) against the MCS (dashed), one colour per angle.
+  auto overlay = [&](const std::string& title, Quantity model) {
+    PlotPanel panel{title, "x_b [m]", "u [m]", true, true, {}};
+    for (auto s : series_over_box(model, false)) {
+      s.label.clear();
+      panel.series.push_back(std::move(s));
+    }
+    for (auto s : series_over_box(Quantity::kMcs, true)) {
+      s.label = angle_text(kAngles_rad[static_cast<std::size_t>(s.color)]);
+      panel.series.push_back(std::move(s));
+    }
+    return panel;
+  };
 
   std::vector<PlotPanel> panels;
   panels.push_back({"(a) float32 analytic u_c(d'') vs box", "x_b [m]", "u [m]", true, true,
-                    series_over_box("float32", false, false)});
+                    series_over_box(Quantity::kThesisModel, false)});
   panels.push_back({"(b) float32 analytic u_c(d'') vs angle", "alpha / pi", "u [m]", false, true,
-                    series_over_angle(false)});
+                    series_over_angle(Quantity::kThesisModel)});
   panels.push_back({"(c) float32 MCS u(d'') vs box", "x_b [m]", "u [m]", true, true,
-                    series_over_box("float32", true, false)});
-  panels.push_back({"(d) float32 MCS u(d'') vs angle", "alpha / pi", "u [m]", false, true, series_over_angle(true)});
-  PlotPanel overlay{"(e) analytic (solid) and MCS (dashed), float32", "x_b [m]", "u [m]", true, true, {}};
-  for (auto s : series_over_box("float32", false, false)) {
-    s.label.clear();
-    overlay.series.push_back(std::move(s));
-  }
-  for (auto s : series_over_box("float32", true, true)) {
-    s.label = angle_text(kAngles_rad[static_cast<std::size_t>(s.color)]);
-    overlay.series.push_back(std::move(s));
-  }
-  panels.push_back(std::move(overlay));
+                    series_over_box(Quantity::kMcs, false)});
+  panels.push_back({"(d) float32 MCS u(d'') vs angle", "alpha / pi", "u [m]", false, true,
+                    series_over_angle(Quantity::kMcs)});
+  panels.push_back(overlay("(e) thesis' model (solid) and MCS (dashed), float32", Quantity::kThesisModel));
+  panels.push_back(overlay("(f) extended model (solid) and MCS (dashed), float32", Quantity::kExtendedModel));
 
-  PlotPanel scatter{"(f) MCS against analytic", "analytic u_c(d'') [m]", "MCS u(d'') [m]", true, true, {}};
+  PlotPanel ratio{"(g) float32 MCS / model: thesis' (solid), extended (dashed)", "x_b [m]", "MCS / model", true,
+                  true, {}};
+  for (Quantity q : {Quantity::kThesisModel, Quantity::kExtendedModel}) {
+    for (std::size_t a = 0; a < kAngles_rad.size(); ++a) {
+      PlotSeries s;
+      s.label = q == Quantity::kThesisModel ? angle_text(kAngles_rad[a]) : std::string();
+      s.color = static_cast<int>(a);
+      s.dashed = q == Quantity::kExtendedModel;
+      for (const auto& r : rows) {
+        if (r.precision != "float32" || r.alpha_rad != kAngles_rad[a]) continue;
+        s.x.push_back(0.5 * r.distance_m);
+        s.y.push_back(row_value(r, Quantity::kMcs) / row_value(r, q));
+      }
+      ratio.series.push_back(std::move(s));
+    }
+  }
+  const double box_lo = 0.5 * kDistances_m.front();
+  const double box_hi = 0.5 * kDistances_m.back();
+  ratio.series.push_back({"factor 2", {box_lo, box_hi}, {2.0, 2.0}, true, false, 7});
+  ratio.series.push_back({"", {box_lo, box_hi}, {0.5, 0.5}, true, false, 7});
+  ratio.series.push_back({"", {box_lo, box_hi}, {1.0, 1.0}, false, false, 7});
+  panels.push_back(std::move(ratio));
+
+  PlotPanel scatter{"(h) MCS against the models", "model u_c(d'') [m]", "MCS u(d'') [m]", true, true, {}};
   double lo = std::numeric_limits<double>::infinity();
   double hi = 0.0;
+  int color = 0;
   for (const char* precision : {"float32", "float64"}) {
-    PlotSeries s;
-    s.label = precision;
-    s.markers = true;
-    s.color = std::string(precision) == "float32" ? 0 : 1;
-    for (const auto& r : rows) {
-      if (r.precision != precision || !r.mcs_m) continue;
-      s.x.push_back(r.analytic_m);
-      s.y.push_back(*r.mcs_m);
-      lo = std::min({lo, r.analytic_m, *r.mcs_m});
-      hi = std::max({hi, r.analytic_m, *r.mcs_m});
+    for (Quantity q : {Quantity::kThesisModel, Quantity::kExtendedModel}) {
+      PlotSeries s;
+      s.label = std::string(precision) + (q == Quantity::kThesisModel ? ", thesis' model" : ", extended");
+      s.markers = true;
+      s.color = color++;
+      for (const auto& r : rows) {
+        if (r.precision != precision || !r.mcs_m) continue;
+        s.x.push_back(row_value(r, q));
+        s.y.push_back(*r.mcs_m);
+        lo = std::min({lo, row_value(r, q), *r.mcs_m});
+        hi = std::max({hi, row_value(r, q), *r.mcs_m});
+      }
+      scatter.series.push_back(std::move(s));
     }
-    scatter.series.push_back(std::move(s));
   }
   if (hi > 0.0) {
-    scatter.series.push_back({"MCS = analytic", {lo, hi}, {lo, hi}, false, false, 7});
+    scatter.series.push_back({"MCS = model", {lo, hi}, {lo, hi}, false, false, 7});
     scatter.series.push_back({"factor 2", {lo, hi}, {2 * lo, 2 * hi}, true, false, 7});
     scatter.series.push_back({"", {lo, hi}, {0.5 * lo, 0.5 * hi}, true, false, 7});
   }
@@ -295,7 +417,7 @@ int run(const Options& o) {
         render_svg(fmt::format("Simulation uncertainty of the EDM distance (thesis fig. 4.14), {} samples "
                                "per configuration",
                                o.samples),
-                   make_plots(rows), 3);
+                   make_plots(rows), 4);
     std::ofstream file(o.plot_file, std::ios::binary | std::ios::trunc);
     file << svg;
     file.close();
