@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "float_contraction.hpp"
 #include "tachy/geometry/angles.hpp"
 #include "tachy/sim/roundoff_experiment.hpp"
 #include "tachy/sim/roundoff_model.hpp"
@@ -207,7 +208,10 @@ TEST_CASE("each new term of the extended model matches a direct numerical experi
       const double ratio = c.measured_m / c.modelled_m;
       MESSAGE("stage " << static_cast<int>(stage) << ": measured " << c.measured_m << " m, modelled "
                        << c.modelled_m << " m, ratio " << ratio);
-      CHECK(ratio > 0.88);
+      // A build that fuses a·b + c rounds less than the model counts (the
+      // angles' term has no arithmetic and holds either way).
+      const bool fused = stage != Stage::kAngles && tachy::sim::test::float_pipeline_fuses();
+      CHECK(ratio > (fused ? 0.5 : 0.88));
       // The ray's normalisation is where the model's uniform rounding does
       // not hold: the direction is already unit to a few u, so sqrt and 1/x
       // act on 1 + (a few ulps) and land on or halfway between grid points —
