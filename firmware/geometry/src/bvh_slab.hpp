@@ -58,6 +58,22 @@ inline float float_at_or_below(double x) {
 
 inline float float_at_or_above(double x) { return -float_at_or_below(-x); }
 
+/// A float at or above x (side > 0) or at or below it (side < 0), a few ulps
+/// out rather than the nearest, without a data-dependent branch: the
+/// traversal rounds each ray's origin and range this way, and a branch per
+/// coordinate that goes either way at random costs more than the test it
+/// guards. Moving x out by 2⁻²² of itself before rounding to nearest (error
+/// ≤ 2⁻²⁴ relative) lands on the right side; the 2⁻¹²⁶ covers x near 0.
+/// Magnitudes beyond float's range give ±∞.
+inline float float_outward(double x, double side) {
+  const double moved = x + std::copysign(std::abs(x) * 0x1p-22 + 0x1p-126, side);
+  // Just above float's largest value, rounding to nearest could come back
+  // down to it, below x: go to infinity instead (a branch that never varies).
+  constexpr double kLargest = std::numeric_limits<float>::max();
+  if (!(std::abs(moved) < kLargest)) return static_cast<float>(std::copysign(HUGE_VAL, moved));
+  return static_cast<float>(moved);
+}
+
 // Lane-wise IEEE vectors (GCC/Clang vector extension): SSE2 on x86-64, NEON
 // on aarch64, scalar pairs elsewhere.
 using Double2 = double __attribute__((vector_size(16)));
@@ -126,7 +142,7 @@ class SlabRayFloat {
 
   SlabRayFloat(const Eigen::Vector3d& origin_local, const Eigen::Vector3d& direction,
                double t_min_m)
-      : t_min_(float_at_or_below(t_min_m)) {
+      : t_min_(float_outward(t_min_m, -1.0)) {
     for (int i = 0; i < 3; ++i) {
       // 1/±0 = ±∞ keeps the sign: a ray parallel to a slab gets ±∞ (or NaN
       // for a zero difference, which the min/max below ignore).
@@ -141,8 +157,8 @@ class SlabRayFloat {
       // The entry plane's distance shrinks when the origin moves into the
       // direction of travel, the exit plane's grows when it moves against it.
       const double o = origin_local[i];
-      origin_near_[i] = splat4(forward ? float_at_or_above(o) : float_at_or_below(o));
-      origin_far_[i] = splat4(forward ? float_at_or_below(o) : float_at_or_above(o));
+      origin_near_[i] = splat4(float_outward(o, inverse));
+      origin_far_[i] = splat4(float_outward(o, -inverse));
     }
   }
 
@@ -166,7 +182,7 @@ class SlabRayFloat {
   }
 
   /// t_max as hits() takes it: rounded outwards.
-  static float range_end(double t_max_m) { return float_at_or_above(t_max_m); }
+  static float range_end(double t_max_m) { return float_outward(t_max_m, 1.0); }
 
  private:
   static constexpr float kMargin = 0x1p-20f;

@@ -85,6 +85,29 @@ TEST_CASE("float_at_or_below and float_at_or_above give the nearest float on the
   CHECK(std::isnan(float_at_or_below(std::numeric_limits<double>::quiet_NaN())));
 }
 
+TEST_CASE("float_outward lands on the asked side, a few ulps out") {
+  std::mt19937_64 rng(13);
+  for (int i = 0; i < 200000; ++i) {
+    const double x = random_magnitude(rng) * (i % 3 == 0 ? 1e-30 : (i % 3 == 1 ? 1e20 : 1.0));
+    const float up = float_outward(x, 1.0);
+    const float down = float_outward(x, -1.0);
+    REQUIRE(static_cast<double>(up) >= x);
+    REQUIRE(static_cast<double>(down) <= x);
+    // Not far out: within 2^-21 of |x| (plus float's smallest normal near 0).
+    const double slack = std::abs(x) * 0x1p-21 + 0x1p-125;
+    REQUIRE(static_cast<double>(up) - x <= slack);
+    REQUIRE(x - static_cast<double>(down) <= slack);
+  }
+  CHECK(float_outward(0.0, 1.0) > 0.0f);
+  CHECK(float_outward(0.0, -1.0) < 0.0f);
+  CHECK(float_outward(std::numeric_limits<double>::infinity(), 1.0) == kFloatInf);
+  CHECK(float_outward(1e300, 1.0) == kFloatInf);
+  CHECK(float_outward(-1e300, -1.0) == -kFloatInf);
+  // Between float's largest value and the next binade: never rounded back down.
+  const double just_above = static_cast<double>(std::numeric_limits<float>::max()) * (1.0 + 0x1p-30);
+  CHECK(float_outward(just_above, 1.0) == kFloatInf);
+}
+
 TEST_CASE("the float slab test never misses an overlapping box and never overstates the entry") {
   std::mt19937_64 rng(12);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
