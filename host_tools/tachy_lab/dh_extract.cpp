@@ -8,16 +8,19 @@
 // the model errors like Tables 3.1, 4.3 and 4.4; --json for scripts.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <boost/asio/io_context.hpp>
 #include <chrono>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <span>
 #include <string>
 
 #include "lab_command.hpp"
 #include "study_runner.hpp"
+#include "tachy/core/calibration_model.hpp"
 #include "tachy/core/calibration_procedure.hpp"
 #include "tachy/geometry/angles.hpp"
 #include "tachy/geometry/rotations.hpp"
@@ -49,6 +52,57 @@ std::vector<geometry::JointAngles> ground_truth_grid() {
     }
   }
   return out;
+}
+
+/// The recovered model's tool poses against the simulator's true ones over
+/// `joints`, the EDM roll in the convention of eqn. 3.42 (the only roll
+/// IP_DIST and IP_IMG can observe). Joint by joint, because on a profile
+/// whose tools ride two chains the true instrument is one chain only at one q.
+core::ToolPoseDiscrepancy compare_with_truth(const geometry::DhModel& model, const sim::InstrumentApi& api,
+                                             std::span<const geometry::JointAngles> joints) {
+  core::ToolPoseDiscrepancy out;
+  auto widen = [](core::PoseDiscrepancy& a, const core::PoseDiscrepancy& b) {
+    a.max_translation_m = std::max(a.max_translation_m, b.max_translation_m);
+    a.max_rotation_rad = std::max(a.max_rotation_rad, b.max_rotation_rad);
+  };
+  for (const auto& q : joints) {
+    const auto truth = core::with_conventional_edm_roll(api.model_at(q), api.camera());
+    const auto d = core::compare_tool_poses(model, truth, std::span(&q, 1));
+    widen(out.edm, d.edm);
+    widen(out.camera, d.camera);
+  }
+  return out;
+}
+
+/// Eqn. 3.45 of the true instrument itself, evaluated at the encoder
+/// readings: what the angle noise alone costs any model (0 noise-free).
+core::ModelError noise_floor(const sim::InstrumentApi& api, std::span<const core::CalibrationSample> samples) {
+  std::vector<double> a_edm, a_cam, b_edm, b_cam;
+  for (const auto& s : samples) {
+    const auto measured = core::measured_points(s);
+    const auto predicted = core::predicted_points(core::with_conventional_edm_roll(api.model_at(s.q), api.camera()),
+                                                  api.camera(), s.q);
+    auto distance = [&](int i) {
+      return (measured[static_cast<std::size_t>(i)] - predicted[static_cast<std::size_t>(i)]).norm();
+    };
+    for (int i : {core::kEdmNear, core::kEdmFar}) a_edm.push_back(distance(i));
+    a_cam.push_back(distance(core::kCamPrincipal));
+    for (int i : {core::kEdmNear, core::kEdmFar, core::kEdmX}) b_edm.push_back(distance(i));
+    for (int i : {core::kCamPrincipal, core::kCamX, core::kCamY}) b_cam.push_back(distance(i));
+  }
+  auto tools = [](const std::vector<double>& edm, const std::vector<double>& cam) {
+    std::vector<double> pooled = edm;
+    pooled.insert(pooled.end(), cam.begin(), cam.end());
+    return core::ToolErrors{core::error_statistics(edm), core::error_statistics(cam), core::error_statistics(pooled)};
+  };
+  return {tools(a_edm, a_cam), tools(b_edm, b_cam)};
+}
+
+/// The greedy model as the thesis printed it (Table 4.2: one tool transform
+/// for both tools; sec. 3.1.11 aligns the EDM frame with the camera frame):
+/// the EDM on the camera's tool transform.
+geometry::DhModel with_edm_on_camera_tool(const geometry::DhModel& m) {
+  return geometry::DhModel(m.links(), m.T_base_frame1(), m.T_frame3_cam(), m.T_frame3_cam());
 }
 
 nlohmann::json error_json(const core::ToolErrors& e) {
@@ -114,13 +168,14 @@ int run(const Options& options) {
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   if (!outcome) throw std::runtime_error("calibration failed: " + outcome.error().message);
 
-  const auto truth = core::with_conventional_edm_roll(api.model(), api.camera());
   const auto estimation = core::estimation_samples(procedure.samples());
   const auto validation = core::cross_validation_samples(procedure.samples());
-  const auto noise_floor = core::model_error(truth, api.camera(), estimation);
+  const auto floor = noise_floor(api, estimation);
   const auto simplified = core::model_error(geometry::spherical_dh_model(), api.camera(), estimation);
-  const auto discrepancy = core::compare_tool_poses(outcome->refined.model, truth, ground_truth_grid());
-  const auto greedy_discrepancy = core::compare_tool_poses(outcome->greedy.model, truth, ground_truth_grid());
+  const auto grid = ground_truth_grid();
+  const auto shared_tool = core::model_error(with_edm_on_camera_tool(outcome->greedy.model), api.camera(), estimation);
+  const auto discrepancy = compare_with_truth(outcome->refined.model, api, grid);
+  const auto greedy_discrepancy = compare_with_truth(outcome->greedy.model, api, grid);
   const auto& cv = *outcome->refined_cross_validation;
 
   if (options.json) {
@@ -134,9 +189,10 @@ int run(const Options& options) {
         {"method", "B"},
         {"samples", {{"estimation", estimation.size()}, {"cross_validation", validation.size()}}},
         {"greedy", error_json(outcome->greedy_error.method_b)},
+        {"greedy_edm_on_camera_tool", error_json(shared_tool.method_b)},
         {"refined", refined},
         {"simplified", error_json(simplified.method_b)},
-        {"noise_floor", error_json(noise_floor.method_b)},
+        {"noise_floor", error_json(floor.method_b)},
         {"refine_wall_s", wall_s},
         {"rank", outcome->refined.identifiability.rank},
         {"unidentifiable", unidentifiable},
@@ -153,7 +209,12 @@ int run(const Options& options) {
               profile.name.c_str(), options.noise ? "with its angle noise" : "noise-free", estimation.size(),
               validation.size(), static_cast<unsigned long long>(options.seed));
   std::printf("Parameters (Tables 4.5/4.6 style; DH parameters are not unique, tool poses are)\n");
-  print_model("true (simulator; EDM roll as eqn. 3.42 fixes it):", truth);
+  if (api.single_chain()) {
+    print_model("true (simulator; EDM roll as eqn. 3.42 fixes it):", core::with_conventional_edm_roll(api.model(), api.camera()));
+  } else {
+    print_model("true chain of the EDM (simulator):", api.edm_model());
+    print_model("true chain of the camera (simulator):", api.model());
+  }
   print_model("greedy (sec. 3.1):", outcome->greedy.model);
   print_model("refined (sec. 4.6, LM):", outcome->refined.model);
   std::printf("  Jacobian rank %d of %d; held fixed as unidentifiable:", outcome->refined.identifiability.rank,
@@ -164,9 +225,10 @@ int run(const Options& options) {
   std::printf("Model error, eqn. 3.45 [m] (Tables 4.3/4.4 style)\n");
   print_errors("simplified (spherical) model", simplified);
   print_errors("greedy DH model", outcome->greedy_error);
+  print_errors("greedy, EDM on the camera's tool", shared_tool);
   print_errors("refined model", outcome->refined_error);
   print_errors("refined, cross-validation", cv);
-  print_errors("true model (the noise floor)", noise_floor);
+  print_errors("true model (the noise floor)", floor);
   std::printf("\nTool poses against the simulator's truth over the parameter space:\n");
   std::printf("  greedy:  max %.3e m, %.3e rad\n", greedy_discrepancy.max_translation_m(),
               greedy_discrepancy.max_rotation_rad());

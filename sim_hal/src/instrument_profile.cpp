@@ -38,6 +38,11 @@ geometry::DhModel KinematicsSpec::model() const {
   return geometry::spherical_dh_model();
 }
 
+geometry::DhModel KinematicsSpec::tool_model(geometry::Tool tool) const {
+  if (tool == geometry::Tool::kEdm && edm_follows_spherical) return geometry::spherical_dh_model();
+  return model();
+}
+
 namespace {
 
 enum class Bound { finite, non_negative, positive, unit_interval };
@@ -273,6 +278,13 @@ Eigen::Isometry3d read_transform(FieldReader r) {
 void read_kinematics(FieldReader r, KinematicsSpec& out) {
   std::string model = out.kind == KinematicsKind::spherical ? "spherical" : "dh";
   r.string("model", model);
+  // A kinematics object describes all of it: without "edm_model" the EDM is on the chain.
+  std::string edm_model = "chain";
+  r.string("edm_model", edm_model);
+  if (edm_model != "chain" && edm_model != "spherical") {
+    r.fail("edm_model", "must be \"chain\" or \"spherical\", got \"" + edm_model + "\"");
+  }
+  out.edm_follows_spherical = edm_model == "spherical";
   if (model == "spherical") {
     out.kind = KinematicsKind::spherical;
     out.dh.reset();
@@ -368,15 +380,36 @@ InstrumentProfile exemplary_dh() {
   return p;
 }
 
+// The kind of instrument the thesis modelled in ch. 4: its EDM's IP_DIST
+// followed the spherical model to round-off (Table 4.3, e_simplified EDM
+// 7.4e-17 m; sec. 4.7: "the driver uses a spherical coordinate system"), its
+// camera's IP_IMG did not (e_simplified camera 8.1e-4 m, "a translational
+// component of the camera pose, which cannot be modeled by a single spherical
+// coordinate system"). The camera here follows the chain the thesis' SQP fitted
+// to that device (Tables 4.5, 4.6, as exemplary_device_dh_model()).
+InstrumentProfile ms60_api() {
+  InstrumentProfile p = exemplary_dh();
+  p.name = "ms60-api";
+  p.description =
+      "ms60-like noise; the point transfer of the thesis' device (secs. 4.5, 4.7): EDM on the spherical "
+      "model (eqns. 4.1-4.5), camera on the non-ideal DH chain of Tables 4.5/4.6";
+  p.model = "tachy sim MS60 API";
+  p.kinematics.edm_follows_spherical = true;
+  return p;
+}
+
 }  // namespace
 
-std::vector<std::string> builtin_profile_names() { return {"ms60-like", "thesis-mcs", "ideal", "exemplary-dh"}; }
+std::vector<std::string> builtin_profile_names() {
+  return {"ms60-like", "thesis-mcs", "ideal", "exemplary-dh", "ms60-api"};
+}
 
 InstrumentProfile builtin_profile(std::string_view name) {
   if (name == "ms60-like") return ms60_like();
   if (name == "thesis-mcs") return thesis_mcs();
   if (name == "ideal") return ideal();
   if (name == "exemplary-dh") return exemplary_dh();
+  if (name == "ms60-api") return ms60_api();
   std::string known;
   for (const auto& n : builtin_profile_names()) known += (known.empty() ? "" : ", ") + n;
   throw ProfileError("unknown built-in profile '" + std::string(name) + "' (known: " + known + ")");
@@ -456,6 +489,7 @@ json profile_to_json(const InstrumentProfile& p) {
                   {"edm_tool", transform_json(dh.T_frame3_edm())},
                   {"camera_tool", transform_json(dh.T_frame3_cam())}};
   }
+  kinematics["edm_model"] = p.kinematics.edm_follows_spherical ? "spherical" : "chain";
   return {
       {"name", p.name},
       {"description", p.description},

@@ -40,7 +40,8 @@ SimInstrument::SimInstrument(boost::asio::any_io_executor executor, std::shared_
       scene_(checked(std::move(scene))),
       raycaster_(std::move(raycaster)),
       profile_(std::move(profile)),
-      kinematics_(profile_.kinematics.model()),
+      edm_kinematics_(profile_.kinematics.tool_model(geometry::Tool::kEdm)),
+      camera_kinematics_(profile_.kinematics.tool_model(geometry::Tool::kCamera)),
       beam_(profile_.edm),
       options_(std::move(options)),
       station_(options_.station.value_or(scene_->default_station)),
@@ -65,8 +66,8 @@ TruePointing SimInstrument::true_pointing() const {
   TruePointing out;
   out.hz_rad = true_hz_rad_;
   out.v_rad = true_v_rad_;
-  out.T_world_edm = T_world_instrument_ * geometry::tool_pose(kinematics_, geometry::Tool::kEdm, q);
-  out.T_world_camera = T_world_instrument_ * geometry::tool_pose(kinematics_, geometry::Tool::kCamera, q);
+  out.T_world_edm = T_world_instrument_ * geometry::tool_pose(edm_kinematics_, geometry::Tool::kEdm, q);
+  out.T_world_camera = T_world_instrument_ * geometry::tool_pose(camera_kinematics_, geometry::Tool::kCamera, q);
   return out;
 }
 

@@ -76,6 +76,30 @@ TEST_CASE("exemplary-dh profile carries the non-ideal DH chain") {
   CHECK(p.kinematics.dh->links()[1].a_m == doctest::Approx(-0.1117e-3));
 }
 
+TEST_CASE("ms60-api profile puts the EDM on the spherical model and the camera on the DH chain") {
+  const auto p = builtin_profile("ms60-api");
+  CHECK(p.kinematics.edm_follows_spherical);
+  REQUIRE(p.kinematics.dh.has_value());
+  const geometry::JointAngles q{0.4, 1.2};
+  const auto spherical = geometry::tool_pose(geometry::spherical_dh_model(), geometry::Tool::kEdm, q);
+  const auto chain = geometry::tool_pose(geometry::exemplary_device_dh_model(), geometry::Tool::kCamera, q);
+  CHECK(geometry::tool_pose(p.kinematics.tool_model(geometry::Tool::kEdm), geometry::Tool::kEdm, q)
+            .isApprox(spherical, 1e-15));
+  CHECK(geometry::tool_pose(p.kinematics.tool_model(geometry::Tool::kCamera), geometry::Tool::kCamera, q)
+            .isApprox(chain, 1e-15));
+  CHECK_FALSE(builtin_profile("exemplary-dh").kinematics.edm_follows_spherical);
+}
+
+TEST_CASE("kinematics.edm_model is read and defaults to the chain and rejects other values") {
+  const auto split = profile_from_json_string(R"({"kinematics": {"model": "exemplary_device", "edm_model": "spherical"}})");
+  CHECK(split.kinematics.edm_follows_spherical);
+  // A kinematics object replaces the base's: without edm_model the EDM is on the chain.
+  const auto one = profile_from_json_string(R"({"base": "ms60-api", "kinematics": {"model": "exemplary_device"}})");
+  CHECK_FALSE(one.kinematics.edm_follows_spherical);
+  CHECK(contains(error_of(R"({"kinematics": {"model": "exemplary_device", "edm_model": "laser"}})"),
+                 "'kinematics.edm_model'"));
+}
+
 TEST_CASE("unknown built-in names list the known ones") {
   try {
     (void)builtin_profile("ms61");
@@ -103,6 +127,7 @@ TEST_CASE("every built-in profile survives a JSON round trip") {
       CHECK((a.T_base_frame1().matrix() - b.T_base_frame1().matrix()).cwiseAbs().maxCoeff() < 1e-12);
       CHECK(once["edm"] == twice["edm"]);
     }
+    CHECK(back.kinematics.edm_follows_spherical == p.kinematics.edm_follows_spherical);
   }
 }
 

@@ -33,11 +33,23 @@ class InstrumentApi {
   Eigen::Vector3d ip_img(const geometry::JointAngles& q_true, const Eigen::Vector2d& pixel_px,
                          double ray_length_m) const;
 
-  const geometry::DhModel& model() const { return model_; }
+  /// The model behind IP_IMG (and IP_DIST when single_chain()).
+  const geometry::DhModel& model() const { return camera_model_; }
+  /// The model behind IP_DIST.
+  const geometry::DhModel& edm_model() const { return edm_model_; }
+  /// Both tools ride one DH chain (false on a profile whose EDM follows the spherical model).
+  bool single_chain() const { return single_chain_; }
+  /// One chain that gives both tools' true poses at q: the EDM's chain with
+  /// the camera's pose at q expressed as its camera tool. On a single chain
+  /// this is model() for every q; otherwise it holds at q only, because the
+  /// camera's pose relative to the EDM's last link changes with q.
+  geometry::DhModel model_at(const geometry::JointAngles& q) const;
   const geometry::CameraModel& camera() const { return camera_; }
 
  private:
-  geometry::DhModel model_;
+  geometry::DhModel edm_model_;
+  geometry::DhModel camera_model_;
+  bool single_chain_;
   geometry::CameraModel camera_;
 };
 

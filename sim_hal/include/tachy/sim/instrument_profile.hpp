@@ -114,9 +114,18 @@ enum class KinematicsKind {
 struct KinematicsSpec {
   KinematicsKind kind = KinematicsKind::spherical;
   std::optional<geometry::DhModel> dh;  ///< set when kind == dh
+  /// The EDM's point transfer follows the spherical model (eqns. 4.1–4.5)
+  /// while the camera follows `dh`: the thesis' device (secs. 4.5, 4.7, Table
+  /// 4.3: e_simplified of its EDM is 7e-17 m, of its camera 8e-4 m). Then no
+  /// single DH chain is the instrument, only two: one per tool.
+  bool edm_follows_spherical = false;
 
-  /// The model to evaluate: dh, or geometry::spherical_dh_model().
+  /// The camera's model, and the EDM's unless edm_follows_spherical: dh, or
+  /// geometry::spherical_dh_model().
   geometry::DhModel model() const;
+  /// The model that places `tool` (the one source of truth for where that
+  /// tool points: IP_DIST / IP_IMG, the EDM ray cast, the camera rendering).
+  geometry::DhModel tool_model(geometry::Tool tool) const;
 };
 
 struct InstrumentProfile {
@@ -135,7 +144,7 @@ struct InstrumentProfile {
   KinematicsSpec kinematics;
 };
 
-/// Names of the built-in profiles: "ms60-like", "thesis-mcs", "ideal", "exemplary-dh".
+/// Names of the built-in profiles: "ms60-like", "thesis-mcs", "ideal", "exemplary-dh", "ms60-api".
 std::vector<std::string> builtin_profile_names();
 
 /// A built-in profile; throws ProfileError for an unknown name (listing the known ones).

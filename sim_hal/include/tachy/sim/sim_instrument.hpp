@@ -135,7 +135,8 @@ class SimInstrument final : public hal::Instrument {
   std::shared_ptr<const Scene> scene_;
   std::shared_ptr<const SceneRaycaster> raycaster_;
   InstrumentProfile profile_;
-  geometry::DhModel kinematics_;
+  geometry::DhModel edm_kinematics_;     ///< profile_.kinematics.tool_model(kEdm)
+  geometry::DhModel camera_kinematics_;  ///< and of kCamera
   EdmBeam beam_;
   SimOptions options_;
   StationPose station_;
