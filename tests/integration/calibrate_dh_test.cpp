@@ -127,8 +127,9 @@ TEST_CASE("calibrate.dh with ms60-like noise refines to the noise level") {
 
 TEST_CASE("calibrate.dh runs on the ms60-api profile whose tools ride two chains") {
   // The EDM on the spherical model, the camera on the chain of Tables 4.5/4.6:
-  // one DH chain misses one tool by about the camera chain's axis tilts
-  // (1.4e-5 rad) times the 1–2 m lever (ms60_api_calibration_test.cpp).
+  // one DH chain misses one tool by part of the camera chain's own Hz index
+  // and axis tilts (1.1e-4 rad together) times the 1–2 m lever, and by no
+  // less than a tenth of the tilts' 1.9e-5 rad × 1 m (ms60_api_calibration_test.cpp).
   const TempFile noise_free(R"({"base": "ms60-api", "name": "ms60-api-noise-free",
                                 "angles": {"sensor_sigma_rad": 0, "actuator_sigma_rad": 0}})");
   const auto result = calibrate(noise_free.path(), {{"samples_per_joint", 10},
@@ -139,8 +140,8 @@ TEST_CASE("calibrate.dh runs on the ms60-api profile whose tools ride two chains
   const double refined = result["errors"]["refined"]["estimation"]["method_b"]["compound"]["mean_m"].get<double>();
   MESSAGE("greedy ", greedy, " m, refined ", refined, " m");
   CHECK(refined < greedy);
-  CHECK(refined > 1.4e-6);
-  CHECK(greedy < 5.6e-5);
+  CHECK(refined > 1.9e-6);
+  CHECK(greedy < 2.3e-4);
 }
 
 TEST_CASE("calibrate.dh rejects a plan out of bounds and changes nothing") {

@@ -6,18 +6,25 @@
 // (15 samples per joint, a 24 × 9 cross-validation grid), noise-free, with
 // IP_DIST / IP_IMG evaluated at the commanded angles.
 //
-// The margins come from the geometry of the two chains, not from the values
-// measured: the camera chain's standing axis is tilted by 7.3e-6 rad (α_B =
-// 3.1416 of Table 4.6) and its axes are 1.2e-5 rad off orthogonal (α₁ =
-// 1.570808, Table 4.5) against the EDM's ideal ones, δ ≈ 1.4e-5 rad in all.
-// A model that puts both tools on one chain must miss one of them by about
-// δ × lever, and the points of eqn. 3.45 lie 1–2 m out: 1.4e-5 … 2.8e-5 m.
-// A rigid fit can absorb part of that, so the bounds are [δ·1 m / 10, δ·2 m · 2].
+// The margins come from the geometry of the two chains, read from the
+// profile, not from the values measured. Against the EDM's ideal chain the
+// camera's chain (Tables 4.5/4.6) has
+//  - a Hz index of its own, ε = γ₁ + π/2 − γ_B = 9.6e-5 rad (20″; γ₁ offset
+//    −1.5203 of Table 4.5, γ_B = 0.0504 of Table 4.6, each printed to 1e-4),
+//  - axis tilts δ = |α_B| − π and α₁ − π/2: 7.3e-6 + 1.2e-5 rad.
+// A rigid tool on one chain absorbs neither for every θ, so a model with both
+// tools on one chain misses one of them by a part of (ε + δ) × the 1–2 m lever
+// of the points of eqn. 3.45: at most (ε + δ)·2 m, and, as the tilts alone
+// move a point by δ·1 m, no less than a tenth of that.
 #include <doctest/doctest.h>
+
+#include <cmath>
 
 #include "tachy/core/calibration_error.hpp"
 #include "tachy/core/calibration_procedure.hpp"
+#include "tachy/geometry/angles.hpp"
 #include "tachy/geometry/dh_chain.hpp"
+#include "tachy/geometry/rotations.hpp"
 #include "tachy/sim/instrument_api.hpp"
 #include "tachy/sim/instrument_profile.hpp"
 
@@ -25,10 +32,25 @@ using namespace tachy;
 
 namespace {
 
-constexpr double kAxisMisalignmentRad = 1.4e-5;  // δ above
-constexpr double kOneChainFloorLowM = kAxisMisalignmentRad * 1.0 / 10.0;
-constexpr double kOneChainFloorHighM = kAxisMisalignmentRad * 2.0 * 2.0;
 constexpr double kTable43GreedyCompoundM = 5.14e-4;  // e_DH, method B, compound
+
+/// Bounds on what one DH chain must miss of the ms60-api instrument (above).
+struct OneChainMiss {
+  double low_m;
+  double high_m;
+};
+
+OneChainMiss one_chain_miss(const sim::InstrumentProfile& profile) {
+  REQUIRE(profile.kinematics.edm_follows_spherical);
+  const geometry::DhModel& camera_chain = *profile.kinematics.dh;
+  const auto base = geometry::euler_from_rotation(camera_chain.T_base_frame1().linear());
+  const auto& link1 = camera_chain.links()[0];
+  const double index_rad = std::abs(link1.gamma_offset_rad + geometry::kPi / 2 - base.gamma_rad);
+  const double tilt_rad = std::abs(std::abs(base.alpha_rad) - geometry::kPi) +
+                          std::abs(link1.alpha_rad - geometry::kPi / 2);
+  MESSAGE("camera chain against the EDM's: Hz index ", index_rad, " rad, axis tilts ", tilt_rad, " rad");
+  return {tilt_rad * 1.0 / 10.0, (index_rad + tilt_rad) * 2.0};
+}
 
 struct Run {
   core::CalibrationOutcome outcome;
@@ -74,7 +96,9 @@ TEST_CASE("on the ms60-api instrument the spherical model fits the EDM to roundi
 }
 
 TEST_CASE("the greedy model on ms60-api has the order of magnitude of Table 4.3 in the thesis form and less with one fit per tool") {
-  const sim::InstrumentApi api(sim::builtin_profile("ms60-api"));
+  const sim::InstrumentProfile profile = sim::builtin_profile("ms60-api");
+  const OneChainMiss miss = one_chain_miss(profile);
+  const sim::InstrumentApi api(profile);
   const Run run = calibrate(api);
   const double greedy = run.outcome.greedy_error.method_b.compound.mean_m;
   const double thesis_form =
@@ -92,20 +116,21 @@ TEST_CASE("the greedy model on ms60-api has the order of magnitude of Table 4.3 
   CHECK(thesis_form > kTable43GreedyCompoundM / 10.0);
   CHECK(thesis_form < kTable43GreedyCompoundM * 10.0);
 
-  // Fitted per tool (sec. 3.1.10 / 3.1.11 over every sample), the greedy
-  // model misses only what one chain cannot carry: the camera chain's tilts.
-  CHECK(greedy > kOneChainFloorLowM);
-  CHECK(greedy < kOneChainFloorHighM);
+  // Fitted per tool (secs. 3.1.10, 3.1.11 over every sample), the greedy
+  // model misses only what one chain cannot carry: the camera chain's own
+  // index and tilts.
+  CHECK(greedy > miss.low_m);
+  CHECK(greedy < miss.high_m);
 
   // Refinement (sec. 4.6) trades the two tools' misses against each other:
   // lower than the greedy model, never below the one-chain floor, and an
   // order of magnitude below the greedy model of Table 4.3's form (Table
   // 4.3 → 4.4 in the thesis: 5.14e-4 → 1.87e-5 m).
   CHECK(refined < greedy);
-  CHECK(refined > kOneChainFloorLowM);
+  CHECK(refined > miss.low_m);
   CHECK(refined < thesis_form / 10.0);
-  CHECK(cross > kOneChainFloorLowM);
-  CHECK(cross < kOneChainFloorHighM);
+  CHECK(cross > miss.low_m);
+  CHECK(cross < miss.high_m);
 }
 
 TEST_CASE("a single-chain profile extracts to rounding beside it") {
