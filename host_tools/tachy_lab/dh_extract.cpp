@@ -230,9 +230,13 @@ int run(const Options& options) {
   print_errors("refined, cross-validation", cv);
   print_errors("true model (the noise floor)", floor);
   std::printf("\nTool poses against the simulator's truth over the parameter space:\n");
-  std::printf("  greedy:  max %.3e m, %.3e rad\n", greedy_discrepancy.max_translation_m(),
-              greedy_discrepancy.max_rotation_rad());
-  std::printf("  refined: max %.3e m, %.3e rad\n", discrepancy.max_translation_m(), discrepancy.max_rotation_rad());
+  auto poses = [](const char* title, const core::ToolPoseDiscrepancy& d) {
+    std::printf("  %-8s max %.3e m, %.3e rad (EDM %.3e m, %.3e rad; camera %.3e m, %.3e rad)\n", title,
+                d.max_translation_m(), d.max_rotation_rad(), d.edm.max_translation_m, d.edm.max_rotation_rad,
+                d.camera.max_translation_m, d.camera.max_rotation_rad);
+  };
+  poses("greedy:", greedy_discrepancy);
+  poses("refined:", discrepancy);
   return 0;
 }
 
