@@ -11,11 +11,11 @@
 // camera's chain (Tables 4.5/4.6) has
 //  - a Hz index of its own, ε = γ₁ + π/2 − γ_B = 9.6e-5 rad (20″; γ₁ offset
 //    −1.5203 of Table 4.5, γ_B = 0.0504 of Table 4.6, each printed to 1e-4),
-//  - axis tilts δ = |α_B| − π and α₁ − π/2: 7.3e-6 + 1.2e-5 rad.
+//  - axis tilts δ = |π − |α_B|| + |α₁ − π/2| = 7.3e-6 + 1.2e-5 rad.
 // A rigid tool on one chain absorbs neither for every θ, so a model with both
 // tools on one chain misses one of them by a part of (ε + δ) × the 1–2 m lever
-// of the points of eqn. 3.45: at most (ε + δ)·2 m, and, as the tilts alone
-// move a point by δ·1 m, no less than a tenth of that.
+// of the points of eqn. 3.45: at most (ε + δ)·2 m; and since the tilts alone
+// move a point by δ·1 m, no less than δ·1 m / 10.
 #include <doctest/doctest.h>
 
 #include <cmath>
