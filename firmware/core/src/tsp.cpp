@@ -9,6 +9,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 namespace tachy::core {
@@ -54,6 +55,7 @@ void check_options(const TspOptions& options) {
                      kTspExactLimit));
   }
   if (options.neighbours == 0) fail("neighbours must be at least 1");
+  if (options.patience == 0) fail("patience must be at least 1 kick");
 }
 
 // Checks every cost a solution can use: from any node into any target.
@@ -75,6 +77,39 @@ struct MatrixCost {
 struct FunctionCost {
   const TspCostFunction* function;
   double operator()(std::size_t from, std::size_t to) const { return (*function)(from, to); }
+};
+
+// What the local search reads: the cost of an edge of its path, where the
+// path ends at a virtual node (n + 1) reached at zero cost from anywhere.
+//
+// For a cost matrix, a copy with that node's column appended: the search
+// reads a few hundred edges per node it looks at, and a padded row-major
+// table makes each of them one load, with no branch for the end node and no
+// indirection through the caller's matrix (measured: the same moves in
+// 0.75 of the time at n = 30 … 250). (n+1)·(n+2) doubles, at most
+// kTspDenseMaxTargets + 1 rows (8.4 MB), the size of the matrix itself.
+class PaddedMatrixEdges {
+ public:
+  explicit PaddedMatrixEdges(const TspCostMatrix& costs)
+      : stride_(costs.node_count() + 1), values_(costs.node_count() * stride_, 0.0) {
+    for (std::size_t from = 0; from < costs.node_count(); ++from) {
+      for (std::size_t to = 0; to < costs.node_count(); ++to) values_[from * stride_ + to] = costs(from, to);
+    }
+  }
+  double operator()(std::size_t from, std::size_t to) const { return values_[from * stride_ + to]; }
+
+ private:
+  std::size_t stride_;
+  std::vector<double> values_;
+};
+
+// The same for costs too many to cache (the callable overload above
+// kTspDenseMaxTargets): the end node is tested on every read.
+template <class Cost>
+struct EndPaddedEdges {
+  const Cost* cost;
+  std::size_t end;
+  double operator()(std::size_t from, std::size_t to) const { return to == end ? 0.0 : (*cost)(from, to); }
 };
 
 // Cost of visiting target nodes `nodes` in sequence from the start, summed
@@ -191,7 +226,8 @@ Candidates find_candidates(const Cost& cost, std::size_t n, std::size_t neighbou
 // Open-path local search. The path is stored with both ends pinned:
 // path[0] = the start (node 0) and path[n+1] = a virtual end node reached at
 // zero cost from anywhere, so moves at the tail need no special cases.
-template <class Cost>
+// `Edges` prices an edge of that path (PaddedMatrixEdges, EndPaddedEdges).
+template <class Edges>
 class PathSearch {
  public:
   struct State {
@@ -204,8 +240,8 @@ class PathSearch {
     double cost = 0.0;  // kept up to date with each move's (rounded) delta
   };
 
-  PathSearch(const Cost& costs, std::size_t n, const Candidates& candidates)
-      : cost_(costs),
+  PathSearch(const Edges& edges, std::size_t n, const Candidates& candidates)
+      : edges_(edges),
         n_(n),
         end_(static_cast<Node>(n + 1)),
         candidates_(candidates),
@@ -224,7 +260,7 @@ class PathSearch {
       state_.backward.assign(n_ + 1, 0.0);
       update_prefix(1);
     }
-    state_.cost = nodes_cost(cost_, targets);
+    state_.cost = nodes_cost(edges_, targets);
     for (const Node node : state_.path) push(node);
   }
 
@@ -296,7 +332,7 @@ class PathSearch {
     double delta = 0.0;
   };
 
-  double edge(Node from, Node to) const { return to == end_ ? 0.0 : cost_(from, to); }
+  double edge(Node from, Node to) const { return edges_(from, to); }
 
   std::span<const Node> neighbours(Node node) const {
     return {candidates_.neighbours.data() + node * candidates_.per_node, candidates_.per_node};
@@ -475,8 +511,8 @@ class PathSearch {
     if (candidates_.symmetric) return;
     const auto& p = state_.path;
     for (std::size_t k = std::max<std::size_t>(low, 1); k <= n_; ++k) {
-      state_.forward[k] = state_.forward[k - 1] + cost_(p[k - 1], p[k]);
-      state_.backward[k] = k == 1 ? 0.0 : state_.backward[k - 1] + cost_(p[k], p[k - 1]);
+      state_.forward[k] = state_.forward[k - 1] + edge(p[k - 1], p[k]);
+      state_.backward[k] = k == 1 ? 0.0 : state_.backward[k - 1] + edge(p[k], p[k - 1]);
     }
   }
 
@@ -487,7 +523,7 @@ class PathSearch {
     ++queue_size_;
   }
 
-  const Cost& cost_;
+  const Edges& edges_;
   std::size_t n_;
   Node end_;
   const Candidates& candidates_;
@@ -529,15 +565,32 @@ std::size_t perturbation_count(const TspOptions& options, std::size_t n) {
   if (options.perturbations != TspOptions::kAutoPerturbations) return options.perturbations;
   // 2·n kicks, at least 500 (cheap for small n, and enough to reach the
   // Held–Karp optimum on random 9–13 target instances), at most 5000 (each
-  // kick costs O(n) to keep or restore the path). Measured: ≈ 15 ms for
-  // n = 200, within 0 % of the best of 100 random-restart 2-opt runs.
+  // kick costs O(n) to keep or restore the path). Measured: ≈ 8 ms for
+  // n = 200, 0.6 % (slew time) to 5 % (Euclidean) cheaper than the best of
+  // 100 random-restart 2-opt runs.
   return std::clamp<std::size_t>(2 * n, 500, 5000);
 }
 
-template <class Cost>
-std::vector<Node> heuristic(const Cost& cost, std::size_t n, const TspOptions& options) {
-  const Candidates candidates = find_candidates(cost, n, options.neighbours);
-  PathSearch<Cost> search(cost, n, candidates);
+std::size_t patience_count(const TspOptions& options, std::size_t n) {
+  if (options.patience != TspOptions::kAutoPatience) return options.patience;
+  // Kicks succeed rarely and at random (with the default budget about 1 kick
+  // per instance keeps anything at n = 30, about 9 at n = 200), so a run of
+  // idle kicks says the search has settled only when it is long against the
+  // usual wait between successes. Measured on 100 random instances per n and
+  // kind (Euclidean, slew time, room samples), stopping after 250 idle kicks:
+  // at n ≤ 13 nothing changes (the longest idle run before a success was 99
+  // kicks); at n = 30 at most 5 of 100 instances end dearer, their summed
+  // cost rises by ≤ 0.013 %, and the search runs ≈ 270 kicks instead of 500
+  // (half the instances find their best within the first 5). At large n the
+  // search still succeeds near the end of its budget, so the patience grows
+  // as 2·n and from n = 250 on it never stops the search early.
+  return std::max<std::size_t>(250, 2 * n);
+}
+
+template <class Cost, class Edges>
+std::vector<Node> iterated_local_search(const Cost& cost, const Edges& edges, std::size_t n,
+                                        const Candidates& candidates, const TspOptions& options) {
+  PathSearch<Edges> search(edges, n, candidates);
   // Two deterministic starts; the given order keeps its own local optimum in
   // play, so an already good input is refined rather than replaced.
   search.assign(nearest_neighbour(cost, n));
@@ -550,16 +603,34 @@ std::vector<Node> heuristic(const Cost& cost, std::size_t n, const TspOptions& o
 
   std::mt19937_64 rng(options.seed);
   const std::size_t kicks = n >= 3 ? perturbation_count(options, n) : 0;
-  for (std::size_t k = 0; k < kicks; ++k) {
+  const std::size_t patience = patience_count(options, n);
+  // Classic iterated local search: stop after `patience` kicks in a row kept
+  // nothing (or when the kicks are used up).
+  std::size_t idle = 0;
+  for (std::size_t k = 0; k < kicks && idle < patience; ++k) {
     search.kick(rng);
     search.optimise();
     if (search.cost() < best.cost - search.tolerance()) {
       best = search.state();
+      idle = 0;
     } else {
       search.restore(best);
+      ++idle;
     }
   }
   return search.targets();
+}
+
+template <class Cost>
+std::vector<Node> heuristic(const Cost& cost, std::size_t n, const TspOptions& options) {
+  const Candidates candidates = find_candidates(cost, n, options.neighbours);
+  if constexpr (std::is_same_v<Cost, MatrixCost>) {
+    const PaddedMatrixEdges edges(*cost.matrix);
+    return iterated_local_search(cost, edges, n, candidates, options);
+  } else {
+    const EndPaddedEdges<Cost> edges{&cost, n + 1};
+    return iterated_local_search(cost, edges, n, candidates, options);
+  }
 }
 
 TspResult finish(std::vector<Node> nodes, double cost, double given_cost, TspMethod method) {

@@ -443,3 +443,105 @@ TEST_CASE("pointing cost matrix uses the chosen metric") {
     for (std::size_t j = 1; j < 8; ++j) CHECK(slew(i, j) == doctest::Approx(slew(j, i)).epsilon(1e-12));
   }
 }
+
+TEST_CASE("kicks stop after `patience` kicks in a row kept nothing") {
+  // The same seed draws the same kicks, so a run with a budget of k kicks and
+  // no early stop is the first k kicks of every longer run, and kick k kept
+  // something exactly when it made the result cheaper than k − 1 kicks did.
+  // From those runs the kick where each patience must stop is known. Short
+  // candidate lists leave the kicks more to find.
+  const auto costs = euclidean_instance(100, 5);
+  constexpr std::size_t kNeighbours = 4;
+  constexpr std::size_t kBudget = 120;
+  std::vector<core::TspResult> after;  // after[k]: k kicks, never stopping early
+  for (std::size_t k = 0; k <= kBudget; ++k) {
+    TspOptions options;
+    options.neighbours = kNeighbours;
+    options.perturbations = k;
+    options.patience = kBudget + 1;
+    after.push_back(core::solve_tsp(costs, options));
+    REQUIRE(after.back().method == TspMethod::kHeuristic);
+  }
+  std::size_t kept = 0;
+  for (std::size_t k = 1; k <= kBudget; ++k) {
+    CHECK(after[k].cost <= after[k - 1].cost);
+    if (after[k].cost < after[k - 1].cost) ++kept;
+  }
+  CAPTURE(kept);
+  REQUIRE(kept >= 3);  // otherwise this instance would not exercise the rule
+  for (const std::size_t patience : {1, 2, 5, 20, 60}) {
+    CAPTURE(patience);
+    std::size_t idle = 0;
+    std::size_t stop = kBudget;
+    for (std::size_t k = 1; k <= kBudget; ++k) {
+      idle = after[k].cost < after[k - 1].cost ? 0 : idle + 1;
+      if (idle == patience) {
+        stop = k;
+        break;
+      }
+    }
+    CAPTURE(stop);
+    TspOptions options;
+    options.neighbours = kNeighbours;
+    options.perturbations = kBudget;
+    options.patience = patience;
+    const auto stopped = core::solve_tsp(costs, options);
+    check_consistent(costs, stopped);
+    CHECK(stopped.order == after[stop].order);
+    CHECK(stopped.cost == after[stop].cost);
+    CHECK(core::solve_tsp(costs, options).order == stopped.order);  // and it repeats
+  }
+}
+
+TEST_CASE("the result is a 2-opt and single-target Or-opt local optimum when every target is a candidate") {
+  // With candidate lists of all targets the local search tries every
+  // reversal and every single-target move, so none may improve the result,
+  // also when the kicks stopped early. Checked here by brute force over the
+  // orders themselves, nothing shared with the solver but tsp_path_cost.
+  constexpr std::size_t n = 40;
+  for (const auto& costs : {euclidean_instance(n, 3), slew_instance(n, 3)}) {
+    double max_cost = 0.0;
+    for (std::size_t i = 0; i <= n; ++i) {
+      for (std::size_t j = 1; j <= n; ++j) max_cost = std::max(max_cost, costs(i, j));
+    }
+    // Far below any real gain (≈ 1e-3 of a cost here), above rounding.
+    const double tolerance = 1e-7 * max_cost;
+    for (const std::size_t patience : {std::size_t{1}, TspOptions::kAutoPatience}) {
+      CAPTURE(patience);
+      TspOptions options;
+      options.neighbours = n - 1;
+      options.patience = patience;
+      const auto solved = core::solve_tsp(costs, options);
+      check_consistent(costs, solved);
+      REQUIRE(solved.method == TspMethod::kHeuristic);
+      double best_reversal = 0.0;
+      double best_shift = 0.0;
+      for (std::size_t first = 0; first < n; ++first) {
+        for (std::size_t last = first + 1; last < n; ++last) {
+          auto reversed = solved.order;
+          std::reverse(reversed.begin() + static_cast<std::ptrdiff_t>(first),
+                       reversed.begin() + static_cast<std::ptrdiff_t>(last + 1));
+          best_reversal = std::min(best_reversal, core::tsp_path_cost(costs, reversed) - solved.cost);
+        }
+      }
+      for (std::size_t from = 0; from < n; ++from) {
+        for (std::size_t to = 0; to < n; ++to) {
+          auto moved = solved.order;
+          const std::size_t target = moved[from];
+          moved.erase(moved.begin() + static_cast<std::ptrdiff_t>(from));
+          moved.insert(moved.begin() + static_cast<std::ptrdiff_t>(to), target);
+          best_shift = std::min(best_shift, core::tsp_path_cost(costs, moved) - solved.cost);
+        }
+      }
+      CHECK(best_reversal > -tolerance);
+      CHECK(best_shift > -tolerance);
+    }
+  }
+}
+
+TEST_CASE("patience 0 is rejected") {
+  TspOptions options;
+  options.patience = 0;
+  CHECK_THROWS_WITH_AS(core::solve_tsp(euclidean_instance(20, 1), options), doctest::Contains("patience"),
+                       std::invalid_argument);
+}

@@ -18,10 +18,13 @@
 //     or-3opt (two adjacent segments trade places) until no move improves;
 //     then iterated local search from the better one: seeded random kicks
 //     (two segments exchanged across a third), each kept only if the local
-//     search after it ends strictly cheaper. O(n²) cost evaluations to set
-//     up, O(n·K) memory beyond the input (K = TspOptions::neighbours).
-//     Measured (x86-64, one core): ≈ 5 ms for n = 40, ≈ 11 ms for n = 200,
-//     ≈ 7 s for n = kTspMaxTargets through the callable overload.
+//     search after it ends strictly cheaper, until the kicks are used up or
+//     TspOptions::patience of them in a row kept nothing. O(n²) cost
+//     evaluations to set up, O(n·K) memory beyond the input (K =
+//     TspOptions::neighbours) plus, for a matrix, a padded copy of it.
+//     Measured (x86-64, one core): ≈ 1.5 ms for 30 room samples, ≈ 2.3 ms
+//     for n = 40, ≈ 8 ms for n = 200, ≈ 7 s for n = kTspMaxTargets through
+//     the callable overload.
 // Both are deterministic: the same input and options give the same order.
 // Neither ever returns an order worse than the given one: the result is
 // compared with the input order 0, 1, …, n−1 and the input order is returned
@@ -113,10 +116,16 @@ struct TspOptions {
   /// Kicks of the iterated local search; 0 = local search only. The default
   /// is 2·n clamped to [500, 5000].
   std::size_t perturbations = kAutoPerturbations;
+  /// The kicks stop early after this many in a row found nothing cheaper;
+  /// ≥ 1. The default is max(250, 2·n): it only stops a search that has
+  /// settled (see patience_count in tsp.cpp for the measurements behind it).
+  /// perturbations or more: never stop early.
+  std::size_t patience = kAutoPatience;
   /// Seed of the kicks' generator (std::mt19937_64): fixed, so results repeat.
   std::uint64_t seed = 0x7ac4'5e1f'0000'0001ULL;
 
   static constexpr std::size_t kAutoPerturbations = static_cast<std::size_t>(-1);
+  static constexpr std::size_t kAutoPatience = static_cast<std::size_t>(-1);
 };
 
 enum class TspMethod {
