@@ -23,7 +23,7 @@
 //     evaluations to set up, O(n·K) memory beyond the input (K =
 //     TspOptions::neighbours) plus, for a matrix, a padded copy of it.
 //     Measured (x86-64, one core): ≈ 1.5 ms for 30 room samples, ≈ 2.3 ms
-//     for n = 40, ≈ 8 ms for n = 200, ≈ 7 s for n = kTspMaxTargets through
+//     for n = 40, ≈ 8 ms for n = 200, ≈ 6 s for n = kTspMaxTargets through
 //     the callable overload.
 // Both are deterministic: the same input and options give the same order.
 // Neither ever returns an order worse than the given one: the result is
