@@ -117,8 +117,9 @@ struct TspOptions {
   /// is 2·n clamped to [500, 5000].
   std::size_t perturbations = kAutoPerturbations;
   /// The kicks stop early after this many in a row found nothing cheaper;
-  /// ≥ 1. The default is max(250, 2·n): it only stops a search that has
-  /// settled (see patience_count in tsp.cpp for the measurements behind it).
+  /// ≥ 1. The default is max(250, 2·n), long against the usual wait between
+  /// kicks that succeed, so it seldom stops a search that would still have
+  /// improved (patience_count in tsp.cpp gives the measurements behind it).
   /// perturbations or more: never stop early.
   std::size_t patience = kAutoPatience;
   /// Seed of the kicks' generator (std::mt19937_64): fixed, so results repeat.
