@@ -450,26 +450,39 @@ TEST_CASE("kicks stop after `patience` kicks in a row kept nothing") {
   // something exactly when it made the result cheaper than k − 1 kicks did.
   // From those runs the kick where each patience must stop is known. Short
   // candidate lists leave the kicks more to find.
-  const auto costs = euclidean_instance(100, 5);
+  constexpr std::size_t n = 100;
   constexpr std::size_t kNeighbours = 4;
   constexpr std::size_t kBudget = 120;
-  std::vector<core::TspResult> after;  // after[k]: k kicks, never stopping early
-  for (std::size_t k = 0; k <= kBudget; ++k) {
+  const auto options_for = [](std::size_t perturbations, std::size_t patience) {
     TspOptions options;
     options.neighbours = kNeighbours;
-    options.perturbations = k;
-    options.patience = kBudget + 1;
-    after.push_back(core::solve_tsp(costs, options));
-    REQUIRE(after.back().method == TspMethod::kHeuristic);
-  }
+    options.perturbations = perturbations;
+    options.patience = patience;
+    return options;
+  };
+  // An instance where several kicks succeed, or the rule is not exercised.
+  // Which one depends on the last bits of the costs (FMA contraction, libm),
+  // so it is searched for rather than fixed.
+  TspCostMatrix costs(0);
+  std::vector<core::TspResult> after;  // after[k]: k kicks, never stopping early
   std::size_t kept = 0;
-  for (std::size_t k = 1; k <= kBudget; ++k) {
-    CHECK(after[k].cost <= after[k - 1].cost);
-    if (after[k].cost < after[k - 1].cost) ++kept;
+  for (std::uint64_t seed = 5; seed < 25 && kept < 3; ++seed) {
+    costs = euclidean_instance(n, seed);
+    after.clear();
+    kept = 0;
+    for (std::size_t k = 0; k <= kBudget; ++k) {
+      after.push_back(core::solve_tsp(costs, options_for(k, kBudget + 1)));
+      REQUIRE(after.back().method == TspMethod::kHeuristic);
+      CHECK(after[k].cost <= after[k == 0 ? 0 : k - 1].cost);
+      if (k > 0 && after[k].cost < after[k - 1].cost) ++kept;
+    }
   }
   CAPTURE(kept);
-  REQUIRE(kept >= 3);  // otherwise this instance would not exercise the rule
-  for (const std::size_t patience : {1, 2, 5, 20, 60}) {
+  REQUIRE(kept >= 3);
+  // Every patience up to half the budget: for the one equal to an idle run
+  // just before a success, stopping a kick late would keep that success.
+  bool stopped_after_a_success = false;  // the idle count was reset at least once
+  for (std::size_t patience = 1; patience <= kBudget / 2; ++patience) {
     CAPTURE(patience);
     std::size_t idle = 0;
     std::size_t stop = kBudget;
@@ -481,16 +494,14 @@ TEST_CASE("kicks stop after `patience` kicks in a row kept nothing") {
       }
     }
     CAPTURE(stop);
-    TspOptions options;
-    options.neighbours = kNeighbours;
-    options.perturbations = kBudget;
-    options.patience = patience;
-    const auto stopped = core::solve_tsp(costs, options);
+    if (stop > patience && stop < kBudget) stopped_after_a_success = true;
+    const auto stopped = core::solve_tsp(costs, options_for(kBudget, patience));
     check_consistent(costs, stopped);
     CHECK(stopped.order == after[stop].order);
     CHECK(stopped.cost == after[stop].cost);
-    CHECK(core::solve_tsp(costs, options).order == stopped.order);  // and it repeats
+    CHECK(core::solve_tsp(costs, options_for(kBudget, patience)).order == stopped.order);  // and it repeats
   }
+  CHECK(stopped_after_a_success);
 }
 
 TEST_CASE("the result is a 2-opt and single-target Or-opt local optimum when every target is a candidate") {
