@@ -47,6 +47,95 @@ Vector3d fibonacci_direction(std::size_t k, std::size_t n) {
   return {r * std::cos(phi), r * std::sin(phi), z};
 }
 
+/// One polygon's remaining candidates and, for SamplePick::kSpread, each
+/// one's squared distance to the nearest sample picked so far. Two things
+/// keep the farthest-point choice cheap (it was the planner's largest own
+/// cost: every candidate against every pick, on every visit): the distances
+/// are brought up to date lazily, folding in only the picks made since the
+/// polygon's last visit, and the candidates' coordinates sit in three
+/// contiguous arrays, so the fold runs two candidates per instruction.
+struct CandidateList {
+  std::vector<SampleTarget> targets;
+  std::vector<double> x, y, z;           ///< targets[c].p_cad, by coordinate
+  std::vector<double> nearest_pick_m2;   ///< parallel to targets
+  std::size_t picks_folded = 0;          ///< picks already in nearest_pick_m2
+
+  explicit CandidateList(std::vector<SampleTarget> list) : targets(std::move(list)) {
+    for (const auto& t : targets) {
+      x.push_back(t.p_cad.x());
+      y.push_back(t.p_cad.y());
+      z.push_back(t.p_cad.z());
+    }
+    nearest_pick_m2.assign(targets.size(), std::numeric_limits<double>::infinity());
+  }
+
+  void fold_in(const std::vector<SampleTarget>& picked) {
+    const std::size_t n = targets.size();
+    for (; picks_folded < picked.size(); ++picks_folded) {
+      const Vector3d& q = picked[picks_folded].p_cad;
+      for (std::size_t c = 0; c < n; ++c) {
+        const double dx = x[c] - q.x(), dy = y[c] - q.y(), dz = z[c] - q.z();
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        nearest_pick_m2[c] = d2 < nearest_pick_m2[c] ? d2 : nearest_pick_m2[c];
+      }
+    }
+  }
+
+  /// The candidate farthest from every pick (the first of equals).
+  std::size_t farthest(const std::vector<SampleTarget>& picked) {
+    fold_in(picked);
+    std::size_t best = 0;
+    for (std::size_t c = 1; c < targets.size(); ++c) {
+      if (nearest_pick_m2[c] > nearest_pick_m2[best]) best = c;
+    }
+    return best;
+  }
+
+  SampleTarget take(std::size_t i) {
+    SampleTarget t = targets[i];
+    const auto swap_remove = [i](auto& v) {
+      v[i] = v.back();
+      v.pop_back();
+    };
+    swap_remove(targets);
+    swap_remove(x);
+    swap_remove(y);
+    swap_remove(z);
+    swap_remove(nearest_pick_m2);
+    return t;
+  }
+};
+
+/// Alg. 3 of the thesis: visit the polygons in turn, one sample from each,
+/// until `samples` are picked or the candidates run out. Removes the picks
+/// from `candidates` (what is left becomes the spares).
+std::vector<SampleTarget> pick_round_robin(std::vector<std::vector<SampleTarget>>& candidates,
+                                           const SamplingOptions& o, std::mt19937_64& rng) {
+  std::vector<CandidateList> lists;
+  lists.reserve(candidates.size());
+  for (auto& targets : candidates) lists.emplace_back(std::move(targets));
+  std::vector<SampleTarget> picked;
+  while (picked.size() < o.samples && !lists.empty()) {
+    for (std::size_t k = 0; k < lists.size() && picked.size() < o.samples;) {
+      auto& list = lists[k];
+      std::uniform_int_distribution<std::size_t> pick(0, list.targets.size() - 1);
+      std::size_t i = pick(rng);
+      const bool polygon_has_pick = std::any_of(
+          picked.begin(), picked.end(), [&](const SampleTarget& t) { return t.polygon == list.targets[i].polygon; });
+      if (o.pick == SamplePick::kSpread && polygon_has_pick) i = list.farthest(picked);
+      picked.push_back(list.take(i));
+      if (list.targets.empty()) {
+        lists.erase(lists.begin() + static_cast<std::ptrdiff_t>(k));
+      } else {
+        ++k;
+      }
+    }
+  }
+  candidates.clear();
+  for (auto& list : lists) candidates.push_back(std::move(list.targets));
+  return picked;
+}
+
 }  // namespace
 
 Direction direction_to(const Eigen::Isometry3d& T_cad_instrument, const Vector3d& p_cad) {
@@ -130,35 +219,7 @@ RegistrationResult<SamplePlan> plan_refinement_samples(const CadModel& cad, cons
 
   // 3. Alg. 3: greedy round robin over the polygons.
   std::mt19937_64 rng(o.seed);
-  std::vector<SampleTarget> picked;
-  while (picked.size() < o.samples && !candidates.empty()) {
-    for (std::size_t k = 0; k < candidates.size() && picked.size() < o.samples;) {
-      auto& list = candidates[k];
-      std::uniform_int_distribution<std::size_t> pick(0, list.size() - 1);
-      std::size_t i = pick(rng);
-      const bool polygon_has_pick = std::any_of(picked.begin(), picked.end(),
-                                                [&](const SampleTarget& t) { return t.polygon == list[i].polygon; });
-      if (o.pick == SamplePick::kSpread && polygon_has_pick) {
-        double best = -1.0;
-        for (std::size_t c = 0; c < list.size(); ++c) {
-          double nearest = std::numeric_limits<double>::infinity();
-          for (const auto& t : picked) nearest = std::min(nearest, (t.p_cad - list[c].p_cad).squaredNorm());
-          if (nearest > best) {
-            best = nearest;
-            i = c;
-          }
-        }
-      }
-      picked.push_back(list[i]);
-      list[i] = list.back();
-      list.pop_back();
-      if (list.empty()) {
-        candidates.erase(candidates.begin() + static_cast<std::ptrdiff_t>(k));
-      } else {
-        ++k;
-      }
-    }
-  }
+  const std::vector<SampleTarget> picked = pick_round_robin(candidates, o, rng);
   for (auto& list : candidates) {
     std::shuffle(list.begin(), list.end(), rng);
     plan.spares.insert(plan.spares.end(), list.begin(), list.end());
