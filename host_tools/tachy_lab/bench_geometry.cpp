@@ -6,6 +6,7 @@
 // check: the BVH must give the same distance for each of them.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -91,11 +92,28 @@ void bench_geometry(BenchReport& report, const BenchSettings& settings) {
   report.note("bvh.triangles", room.mesh.triangle_count());
   report.note("bvh.build_cpu_s", build_s);
 
-  const auto rays = rays_from_inside(room, settings.quick ? 20000 : 400000, 7);
+  // The rays in chunks, each timed on its own: on a shared machine another
+  // process's burst evicts the caches for a while, and the median chunk says
+  // what the traversal does where the mean says what the machine did. The
+  // spread goes into the notes.
+  const std::size_t chunk_count = settings.quick ? 4 : 8;
+  const std::size_t chunk_size = settings.quick ? 5000 : 50000;
+  const auto rays = rays_from_inside(room, chunk_count * chunk_size, 7);
   std::size_t hits = 0;
-  const double bvh_started = thread_cpu_seconds();
-  for (const auto& ray : rays) hits += bvh.intersect(ray).has_value();
-  const double bvh_s = thread_cpu_seconds() - bvh_started;
+  std::vector<double> chunk_rates;
+  for (std::size_t chunk = 0; chunk < chunk_count; ++chunk) {
+    const double started = thread_cpu_seconds();
+    for (std::size_t i = chunk * chunk_size; i < (chunk + 1) * chunk_size; ++i) {
+      hits += bvh.intersect(rays[i]).has_value();
+    }
+    chunk_rates.push_back(static_cast<double>(chunk_size) / (thread_cpu_seconds() - started));
+  }
+  std::sort(chunk_rates.begin(), chunk_rates.end());
+  const double median_rate = chunk_count % 2 == 1
+                                 ? chunk_rates[chunk_count / 2]
+                                 : 0.5 * (chunk_rates[chunk_count / 2 - 1] + chunk_rates[chunk_count / 2]);
+  report.note("bvh.rays_per_s.chunk_min", chunk_rates.front());
+  report.note("bvh.rays_per_s.chunk_max", chunk_rates.back());
 
   const auto brute_rays = rays_from_inside(room, settings.quick ? 4 : 32, 8);
   std::vector<double> brute_t;
@@ -109,9 +127,11 @@ void bench_geometry(BenchReport& report, const BenchSettings& settings) {
     }
   }
   report.note("bvh.hit_fraction", static_cast<double>(hits) / static_cast<double>(rays.size()));
-  report.add({"bvh.nearest_hit.rays_per_s", static_cast<double>(rays.size()) / bvh_s, "1/s",
+  report.add({"bvh.nearest_hit.rays_per_s", median_rate, "1/s",
               static_cast<double>(brute_rays.size()) / brute_s,
-              fmt::format("brute force on the same {} triangles (per core, CPU time)", room.mesh.triangle_count()),
+              fmt::format("brute force on the same {} triangles (per core, CPU time; the BVH figure is the "
+                          "median of {} chunks of {} rays)",
+                          room.mesh.triangle_count(), chunk_count, chunk_size),
               2e6, true});
 }
 
