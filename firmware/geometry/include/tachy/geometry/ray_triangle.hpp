@@ -111,8 +111,10 @@ inline std::optional<TriangleHit> WatertightRay::intersect(const Eigen::Vector3d
   // U weighs a (edge b → c), V weighs b (edge c → a), W weighs c (edge a → b).
   const double u = detail::edge_function(bx, by, cx, cy);
   const double v = detail::edge_function(cx, cy, ax, ay);
-  const double w = detail::edge_function(ax, ay, bx, by);
   // Inside means all three on the same side; zeros (on an edge) count as both.
+  // Most misses are decided by the first two already.
+  if ((u < 0.0 && v > 0.0) || (u > 0.0 && v < 0.0)) return std::nullopt;
+  const double w = detail::edge_function(ax, ay, bx, by);
   if ((u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0)) return std::nullopt;
   const double det = u + v + w;
   if (det == 0.0) return std::nullopt;  // edge-on or degenerate
