@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tachy/protocol/json_rpc.hpp"
 
+#include "json_dom_builder.hpp"
+
 #include <fmt/format.h>
 
-#include <functional>
-#include <set>
 #include <stdexcept>
 #include <utility>
 
@@ -69,41 +69,9 @@ std::optional<std::string> prescan(std::string_view text, std::size_t max_depth)
   return std::nullopt;
 }
 
-/// Finds a member name that occurs twice in one object. nlohmann keeps the
-/// last of them silently, so {"method":"system.ping","method":"instrument.move"}
-/// would run a move while a proxy or log that reads the first saw a ping; such a
-/// line is refused instead (RFC 8259 §4 leaves duplicates' meaning open; I-JSON,
-/// RFC 7493 §2.3, forbids them). Used as nlohmann's parser callback: one set of
-/// names per object being parsed, innermost last.
-struct DuplicateKeyCheck {
-  std::vector<std::set<std::string, std::less<>>> open_objects;
-  std::optional<std::string> first_duplicate;
-
-  bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
-    switch (event) {
-      case json::parse_event_t::object_start:
-        open_objects.emplace_back();
-        break;
-      case json::parse_event_t::object_end:
-        if (!open_objects.empty()) open_objects.pop_back();
-        break;
-      case json::parse_event_t::key:
-        if (!open_objects.empty() && !open_objects.back().insert(parsed.get<std::string>()).second &&
-            !first_duplicate) {
-          first_duplicate = parsed.get<std::string>();
-        }
-        break;
-      default:
-        break;
-    }
-    return true;  // keep every value: the check only watches
-  }
-};
-
 /// nlohmann's what() starts with "[json.exception.parse_error.101] "; the
 /// client needs only the description.
-std::string parser_detail(const json::exception& error) {
-  std::string_view what = error.what();
+std::string parser_detail(std::string_view what) {
   const std::size_t prefix_end = what.find("] ");
   if (prefix_end != std::string_view::npos) what.remove_prefix(prefix_end + 2);
   return truncate_utf8(what, kMaxDetailBytes);
@@ -191,18 +159,27 @@ ParsedLine parse_line(std::string_view line, const ParseLimits& limits) {
     return parsed;
   }
 
+  // A member name twice in one object: nlohmann keeps the last of them
+  // silently, so {"method":"system.ping","method":"instrument.move"} would
+  // run a move while a proxy or log that reads the first saw a ping; such a
+  // line is refused instead (RFC 8259 §4 leaves duplicates' meaning open;
+  // I-JSON, RFC 7493 §2.3, forbids them).
   json document;
-  DuplicateKeyCheck duplicates;
+  detail::JsonDomBuilder builder(document);
+  bool well_formed = false;
   try {
-    document = json::parse(line.begin(), line.end(), std::ref(duplicates));
+    well_formed = json::sax_parse(line.begin(), line.end(), &builder);
   } catch (const json::exception& error) {
-    // parse_error (syntax, UTF-8) and out_of_range 406 (number overflow) alike.
-    parsed.items.emplace_back(parse_failure(parser_detail(error)));
+    parsed.items.emplace_back(parse_failure(parser_detail(error.what())));
     return parsed;
   }
-  if (duplicates.first_duplicate) {
-    parsed.items.emplace_back(
-        parse_failure(fmt::format("duplicate member {} in an object", quoted(json(*duplicates.first_duplicate)))));
+  if (!well_formed) {
+    // parse_error (syntax, UTF-8) and out_of_range 406 (number overflow) alike.
+    parsed.items.emplace_back(parse_failure(parser_detail(builder.error_what())));
+    return parsed;
+  }
+  if (const auto& name = builder.first_duplicate()) {
+    parsed.items.emplace_back(parse_failure(fmt::format("duplicate member {} in an object", quoted(json(*name)))));
     return parsed;
   }
 
@@ -274,6 +251,18 @@ json make_error(const json& id, const RpcFailure& failure) {
 json make_response(const json& id, const Outcome& outcome) {
   if (const auto* failure = std::get_if<RpcFailure>(&outcome)) return make_error(id, *failure);
   return make_result(id, std::get<json>(outcome));
+}
+
+std::string serialise_response(const json& id, const Outcome& outcome) {
+  if (const auto* failure = std::get_if<RpcFailure>(&outcome)) return serialise(make_error(id, *failure));
+  // nlohmann's objects keep their members sorted by name: "id", "jsonrpc",
+  // "result" is the order serialise(make_result(…)) writes.
+  std::string line = R"({"id":)";
+  line += serialise(id);
+  line += R"(,"jsonrpc":"2.0","result":)";
+  line += serialise(std::get<json>(outcome));
+  line += '}';
+  return line;
 }
 
 json make_notification(std::string_view method, json params) {

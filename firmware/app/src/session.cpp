@@ -249,7 +249,7 @@ asio::awaitable<void> Session::handle_parsed(protocol::ParsedLine parsed) {
   } else if (const auto* rejection = std::get_if<protocol::Rejection>(&parsed.items.front())) {
     send(protocol::serialise(rejection->response));
   } else if (auto response = co_await run_request(std::get<protocol::Request>(parsed.items.front()))) {
-    send(protocol::serialise(*response));
+    send(std::move(*response));
   }
   --in_flight_;
   close_if_drained();
@@ -270,15 +270,15 @@ asio::awaitable<void> Session::run_batch(const protocol::ParsedLine& parsed) {
   for (const auto& item : parsed.items) {
     co_await asio::post(socket_.get_executor(), asio::use_awaitable);
     if (closed_) co_return;  // nobody can receive the answers
-    std::optional<nlohmann::json> response;
+    std::optional<std::string> response;
     if (const auto* rejection = std::get_if<protocol::Rejection>(&item)) {
-      response = rejection->response;
+      response = protocol::serialise(rejection->response);
     } else {
       response = co_await run_request(std::get<protocol::Request>(item));
     }
     if (!response) continue;
     if (!empty) reply += ',';
-    reply += protocol::serialise(*response);
+    reply += *response;
     empty = false;
     if (reply.size() + 1 > max_reply_bytes) {
       log_warning("client {}: the reply to its batch of {} passed {} bytes: closing", peer_, parsed.items.size(),
@@ -311,7 +311,7 @@ std::optional<RpcFailure> Session::admit(const protocol::MethodInfo& info) const
   return std::nullopt;
 }
 
-asio::awaitable<std::optional<nlohmann::json>> Session::run_request(const protocol::Request& request) {
+asio::awaitable<std::optional<std::string>> Session::run_request(const protocol::Request& request) {
   protocol::Outcome outcome;
   if (const auto* entry = server_.methods().find(request.method)) {
     if (auto refused = admit(entry->info)) {
@@ -328,7 +328,7 @@ asio::awaitable<std::optional<nlohmann::json>> Session::run_request(const protoc
     outcome = protocol::method_not_found(request.method);
   }
   if (request.is_notification()) co_return std::nullopt;
-  co_return protocol::make_response(*request.id, outcome);
+  co_return protocol::serialise_response(*request.id, outcome);
 }
 
 }  // namespace tachy::app

@@ -8,6 +8,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 using namespace tachy::protocol;
 using nlohmann::json;
@@ -429,4 +430,25 @@ TEST_CASE("long client text in messages is truncated at a character boundary") {
   const std::string long_version(500, 'v');
   const json response = single_rejection(parse_line(R"({"jsonrpc":")" + long_version + R"(","method":"m"})"));
   CHECK(message_of(response).size() < 120);
+}
+
+TEST_CASE("serialise_response writes the bytes of serialise(make_response)") {
+  const std::vector<json> ids = {1, -7, 18446744073709551615ULL, 2.5, "abc", "é\"\n", nullptr};
+  const std::vector<Outcome> outcomes = {
+      Outcome{json{{"pong", true}}},
+      Outcome{json::object()},
+      Outcome{json{{"hz_rad", 1.2345678901234567}, {"v_rad", 1e-300}, {"list", {1, "two", nullptr}}}},
+      Outcome{json("plain")},
+      Outcome{json(nullptr)},
+      Outcome{json{{"bad", std::string("\xff")}}},  // replaced by U+FFFD either way
+      Outcome{RpcFailure::app(AppError::busy, "scan running", json{{"job", 4}})},
+      Outcome{RpcFailure::rpc(RpcError::invalid_params, "params.hz: missing required parameter")},
+  };
+  for (const json& id : ids) {
+    for (const Outcome& outcome : outcomes) {
+      const std::string expected = serialise(make_response(id, outcome));
+      CAPTURE(expected);
+      CHECK(serialise_response(id, outcome) == expected);
+    }
+  }
 }

@@ -118,6 +118,10 @@ using Outcome = std::variant<nlohmann::json, RpcFailure>;
 /// The response to a request that produced `outcome`.
 [[nodiscard]] nlohmann::json make_response(const nlohmann::json& id, const Outcome& outcome);
 
+/// serialise(make_response(id, outcome)) without building the envelope: the
+/// wire line of a response, as the daemon sends it for every request.
+[[nodiscard]] std::string serialise_response(const nlohmann::json& id, const Outcome& outcome);
+
 /// A server event: {"jsonrpc":"2.0","method":method,"params":params}.
 /// `params` must be an object or array (std::invalid_argument otherwise); null
 /// omits the member.

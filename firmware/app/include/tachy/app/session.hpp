@@ -72,7 +72,8 @@ class Session final : public std::enable_shared_from_this<Session>, public Event
   boost::asio::awaitable<void> run_batch(const protocol::ParsedLine& parsed);
   bool is_immediate(const protocol::ParsedLine& parsed) const;
   void close_if_drained();
-  boost::asio::awaitable<std::optional<nlohmann::json>> run_request(const protocol::Request& request);
+  /// The serialised response; nullopt for a notification.
+  boost::asio::awaitable<std::optional<std::string>> run_request(const protocol::Request& request);
   std::optional<protocol::RpcFailure> admit(const protocol::MethodInfo& info) const;
   void enqueue(std::string line);
 
