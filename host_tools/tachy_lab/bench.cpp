@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <time.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "bench_report.hpp"
 #include "lab_command.hpp"
@@ -72,9 +74,20 @@ nlohmann::json load_average() {
   return {load[0], load[1], load[2]};
 }
 
+// The parts of a run, in the order they run; --only picks some of them.
+struct BenchPart {
+  const char* name;
+  void (*run)(BenchReport&, const BenchSettings&);
+};
+constexpr BenchPart kParts[] = {
+    {"protocol", bench_protocol}, {"geometry", bench_geometry},         {"beam", bench_beam},
+    {"tsp", bench_tsp},           {"registration", bench_registration}, {"studies", bench_studies},
+};
+
 struct Options {
   bool json = false;
   bool quick = false;
+  std::vector<std::string> only;  ///< empty: every part
 };
 
 int run(const Options& options, const std::string& self) {
@@ -87,13 +100,13 @@ int run(const Options& options, const std::string& self) {
   report.note("hardware_threads", std::thread::hardware_concurrency());
   report.note("load_average_start", load_average());
   report.note("mode", options.quick ? "quick" : "full");
+  if (!options.only.empty()) report.note("only", options.only);
 
-  bench_protocol(report, settings);
-  bench_geometry(report, settings);
-  bench_beam(report, settings);
-  bench_tsp(report, settings);
-  bench_registration(report, settings);
-  bench_studies(report, settings);
+  for (const BenchPart& part : kParts) {
+    if (options.only.empty() || std::find(options.only.begin(), options.only.end(), part.name) != options.only.end()) {
+      part.run(report, settings);
+    }
+  }
 
   report.note("load_average_end", load_average());
   report.note("wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
@@ -118,6 +131,13 @@ const LabCommandRegistration kBench{LabCommand{
       auto options = std::make_shared<Options>();
       sub.add_flag("--json", options->json, "print every figure with value, unit, baseline and ratio as JSON");
       sub.add_flag("--quick", options->quick, "fewer repetitions and no full studies (a smoke test, seconds)");
+      std::vector<std::string> names;
+      for (const BenchPart& part : kParts) names.emplace_back(part.name);
+      sub.add_option("--only", options->only,
+                     "run only these parts (comma-separated): protocol, geometry, beam, tsp, registration, "
+                     "studies (DH refinement and, unless --quick, the two Monte-Carlo studies)")
+          ->delimiter(',')
+          ->check(CLI::IsMember(names));
       // The studies run as subprocesses of this very binary.
       return [options] { return run(*options, std::filesystem::read_symlink("/proc/self/exe").string()); };
     }}};

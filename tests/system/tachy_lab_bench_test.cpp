@@ -70,3 +70,21 @@ TEST_CASE("tachy-lab bench rejects an unknown option as a usage error") {
   CHECK(WIFEXITED(status));
   CHECK(WEXITSTATUS(status) == 2);
 }
+
+TEST_CASE("tachy-lab bench --only runs the parts it names and refuses unknown ones") {
+  int status = -1;
+  const std::string out = run(std::string("'") + TACHY_LAB_PATH + "' bench --quick --json --only tsp,beam", status);
+  REQUIRE(status == 0);
+  const auto report = nlohmann::json::parse(out);
+  std::set<std::string> prefixes;
+  for (const auto& figure : report.at("figures")) {
+    const auto name = figure.at("name").get<std::string>();
+    prefixes.insert(name.substr(0, name.find('.')));
+  }
+  CHECK(prefixes == std::set<std::string>{"tsp", "beam"});
+  CHECK(report.at("notes").at("only") == nlohmann::json{"tsp", "beam"});
+
+  run(std::string("'") + TACHY_LAB_PATH + "' bench --only tsp,nothing 2>/dev/null", status);
+  CHECK(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) != 0);
+}
