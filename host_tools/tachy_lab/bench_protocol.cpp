@@ -4,16 +4,24 @@
 // controller) with 1 and with 64 concurrent clients, against an in-process
 // tachyd on the simulated instrument. Baseline: the same clients against a
 // bare NDJSON responder (read a line, write a line) — what TCP on loopback
-// and the client itself cost. The clients run as coroutines on one thread,
-// each keeping one request in flight. The instrument serves one reading at a
-// time: concurrent instrument.angles calls are answered `busy`, which is
-// counted (notes) and left out of the latencies.
+// and the client itself cost. The clients run as coroutines on one thread.
+//
+// Two loads with 64 clients:
+//  - saturating: each client sends its next request as soon as the answer
+//    is in, so 64 requests are always queued and a round trip is about 64
+//    times the cost of one request at the slower end (the throughput figure
+//    says which): a throughput test, bounded below by the client itself;
+//  - paced: each client sends at 50 Hz (the angle stream's rate), the 64
+//    phases spread evenly over the period, never more than one request in
+//    flight — 64 terminals polling the instrument, 3 200 requests/s.
+// An error answer (`busy`) is counted (notes) and left out of the latencies.
 #include <boost/asio/co_spawn.hpp>
 #include <boost/asio/detached.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/post.hpp>
 #include <boost/asio/read_until.hpp>
+#include <boost/asio/steady_timer.hpp>
 #include <boost/asio/use_awaitable.hpp>
 #include <boost/asio/write.hpp>
 #include <fmt/format.h>
@@ -105,12 +113,31 @@ struct ClientStats {
   std::size_t errors = 0;
 };
 
-asio::awaitable<void> client(std::uint16_t port, std::string method, std::size_t requests, ClientStats& stats) {
-  tcp::socket socket(co_await asio::this_coro::executor);
+/// How a client spaces its requests: back to back, or one per period at a
+/// given phase.
+struct Pacing {
+  Clock::duration period{0};  ///< zero: the next request as soon as the answer is in
+  Clock::duration phase{0};   ///< delay of the first request
+};
+
+asio::awaitable<void> client(std::uint16_t port, std::string method, std::size_t requests, Pacing pacing,
+                             ClientStats& stats) {
+  const auto executor = co_await asio::this_coro::executor;
+  tcp::socket socket(executor);
   co_await socket.async_connect({asio::ip::make_address("127.0.0.1"), port}, asio::use_awaitable);
   socket.set_option(tcp::no_delay(true));
+  asio::steady_timer timer(executor);
+  auto next_send = Clock::now() + pacing.phase;
   std::string buffer;
   for (std::size_t k = 0; k < requests + kWarmupRequests; ++k) {
+    if (pacing.period > Clock::duration::zero()) {
+      // A late answer delays the next request; the schedule does not catch
+      // up with a burst, so one slow answer is not followed by queued ones.
+      next_send = std::max(next_send, Clock::now());
+      timer.expires_at(next_send);
+      co_await timer.async_wait(asio::use_awaitable);
+      next_send += pacing.period;
+    }
     const std::string line = fmt::format(R"({{"jsonrpc":"2.0","id":{},"method":"{}"}})" "\n", k + 1, method);
     const auto sent = Clock::now();
     co_await asio::async_write(socket, asio::buffer(line), asio::use_awaitable);
@@ -142,14 +169,22 @@ struct RunResult {
   double throughput() const { return static_cast<double>(latencies_s.size()) / wall_s; }
 };
 
-RunResult run_clients(std::uint16_t port, const std::string& method, std::size_t clients, std::size_t requests) {
+/// Runs `clients` clients of `requests` requests each; with a period, client
+/// i sends its first request at i·period/clients, so the requests arrive
+/// evenly spread, the same schedule for the baseline and for tachyd.
+RunResult run_clients(std::uint16_t port, const std::string& method, std::size_t clients, std::size_t requests,
+                      Clock::duration period = Clock::duration::zero()) {
   asio::io_context io;
   std::vector<ClientStats> stats(clients);
+  std::vector<Pacing> pacing(clients);
+  for (std::size_t i = 0; i < clients; ++i) {
+    pacing[i] = {period, period * static_cast<Clock::rep>(i) / static_cast<Clock::rep>(clients)};
+  }
   std::exception_ptr failure;
   std::size_t done = 0;
   const auto started = Clock::now();
-  for (auto& s : stats) {
-    asio::co_spawn(io, client(port, method, requests, s), [&](std::exception_ptr e) {
+  for (std::size_t i = 0; i < clients; ++i) {
+    asio::co_spawn(io, client(port, method, requests, pacing[i], stats[i]), [&](std::exception_ptr e) {
       if (e && !failure) failure = e;
       ++done;
     });
@@ -209,6 +244,8 @@ void bench_protocol(BenchReport& report, const BenchSettings& settings) {
 
     const std::size_t single = settings.quick ? 200 : 3000;
     const std::size_t each_of_64 = settings.quick ? 10 : 150;
+    const std::size_t paced_each_of_64 = settings.quick ? 10 : 100;  // 2 s at 50 Hz
+    constexpr auto kPacedPeriod = std::chrono::milliseconds(20);
     for (const char* method : {"system.ping", "instrument.angles"}) {
       const std::string key = std::string(method) == "system.ping" ? "ping" : "angles";
       for (const std::size_t clients : {std::size_t{1}, std::size_t{64}}) {
@@ -227,6 +264,15 @@ void bench_protocol(BenchReport& report, const BenchSettings& settings) {
         report.note(fmt::format("protocol.{}.{}.ok_answers", key, suffix), got.latencies_s.size());
         report.note(fmt::format("protocol.{}.{}.error_answers", key, suffix), got.errors);
       }
+      const RunResult base = run_clients(responder.port(), method, 64, paced_each_of_64, kPacedPeriod);
+      const RunResult got = run_clients(tachyd.port(), method, 64, paced_each_of_64, kPacedPeriod);
+      const std::string what = "bare NDJSON responder, 64 clients at 50 Hz";
+      report.add({fmt::format("protocol.{}.p50.64_clients_50hz", key), got.percentile(0.50) * 1e6, "us",
+                  base.percentile(0.50) * 1e6, what, std::nullopt, false});
+      report.add({fmt::format("protocol.{}.p99.64_clients_50hz", key), got.percentile(0.99) * 1e6, "us",
+                  base.percentile(0.99) * 1e6, what, 1000.0, false});
+      report.note(fmt::format("protocol.{}.64_clients_50hz.ok_answers", key), got.latencies_s.size());
+      report.note(fmt::format("protocol.{}.64_clients_50hz.error_answers", key), got.errors);
     }
   }
   std::error_code ignored;

@@ -54,7 +54,8 @@ TEST_CASE("tachy-lab bench --quick --json reports every figure, finite, with its
   }
   for (const char* expected :
        {"protocol.ping.p50.1_client", "protocol.ping.p99.64_clients", "protocol.angles.p99.64_clients",
-        "protocol.ping.throughput.64_clients", "bvh.nearest_hit.rays_per_s", "beam.shots_per_s.64_rays",
+        "protocol.ping.throughput.64_clients", "protocol.ping.p99.64_clients_50hz",
+        "protocol.angles.p99.64_clients_50hz", "bvh.nearest_hit.rays_per_s", "beam.shots_per_s.64_rays",
         "tsp.n13.heuristic_cost", "tsp.n40.cost", "tsp.n200.time", "registration.compute_time",
         "dh.refinement_time"}) {
     CAPTURE(expected);
