@@ -89,57 +89,59 @@ Rejection parse_failure(std::string_view detail) {
 /// no literal), so every number is a valid id.
 bool is_valid_id(const json& id) { return id.is_string() || id.is_number() || id.is_null(); }
 
-/// The id to put on an invalid-request error: the request's own when it can
-/// be made out (so a client can match the error), else null (§5).
-json echo_id(const json& object) {
-  if (!object.is_object()) return nullptr;
-  const auto it = object.find("id");
-  if (it == object.end() || !is_valid_id(*it)) return nullptr;
-  return *it;
-}
-
 /// Moves method, params and id out of `value` once it is known to be valid.
+/// One pass over the members finds the four a request may have; the checks
+/// then run in a fixed order, so a request with several faults always gets
+/// the same message.
 Incoming validate_request(json& value) {
   if (!value.is_object()) {
     return reject(nullptr, RpcError::invalid_request,
                   fmt::format("invalid request: expected a request object, got {}", value.type_name()));
   }
-  const json id = echo_id(value);
-  const auto invalid = [&id](std::string message) {
+  json* version = nullptr;
+  json* method = nullptr;
+  json* params = nullptr;
+  json* id_member = nullptr;
+  const std::string* unknown = nullptr;  // the first other member, in nlohmann's (sorted) order
+  for (auto& [key, member] : value.get_ref<json::object_t&>()) {
+    if (key == "jsonrpc") {
+      version = &member;
+    } else if (key == "method") {
+      method = &member;
+    } else if (key == "params") {
+      params = &member;
+    } else if (key == "id") {
+      id_member = &member;
+    } else if (unknown == nullptr) {
+      unknown = &key;
+    }
+  }
+  const auto invalid = [id_member](std::string message) {
+    // The request's own id when it is a valid one, so a client can match the error (§5).
+    const json id = id_member != nullptr && is_valid_id(*id_member) ? *id_member : json(nullptr);
     return reject(id, RpcError::invalid_request, fmt::format("invalid request: {}", message));
   };
 
-  for (const auto& [key, member] : value.items()) {
-    if (key != "jsonrpc" && key != "method" && key != "params" && key != "id") {
-      return invalid(fmt::format("unknown member {}", quoted(json(key))));
-    }
-  }
-
-  const auto version = value.find("jsonrpc");
-  if (version == value.end()) return invalid("missing \"jsonrpc\": \"2.0\"");
+  if (unknown != nullptr) return invalid(fmt::format("unknown member {}", quoted(json(*unknown))));
+  if (version == nullptr) return invalid("missing \"jsonrpc\": \"2.0\"");
   if (!version->is_string() || version->get_ref<const std::string&>() != kVersion) {
     return invalid(fmt::format("\"jsonrpc\" must be \"2.0\", got {}", quoted(*version)));
   }
-
-  const auto method = value.find("method");
-  if (method == value.end()) return invalid("missing \"method\"");
+  if (method == nullptr) return invalid("missing \"method\"");
   if (!method->is_string()) {
     return invalid(fmt::format("\"method\" must be a string, got {}", method->type_name()));
   }
-
-  const auto id_member = value.find("id");
-  if (id_member != value.end() && !is_valid_id(*id_member)) {
+  if (id_member != nullptr && !is_valid_id(*id_member)) {
     return invalid(fmt::format("\"id\" must be a string, number or null, got {}", id_member->type_name()));
   }
-  const auto params = value.find("params");
-  if (params != value.end() && !params->is_object() && !params->is_array()) {
+  if (params != nullptr && !params->is_object() && !params->is_array()) {
     return invalid(fmt::format("\"params\" must be an object or array, got {}", params->type_name()));
   }
 
   Request request;
   request.method = std::move(method->get_ref<std::string&>());
-  if (id_member != value.end()) request.id = std::move(*id_member);
-  if (params != value.end()) request.params = std::move(*params);
+  if (id_member != nullptr) request.id = std::move(*id_member);
+  if (params != nullptr) request.params = std::move(*params);
   return request;
 }
 
@@ -257,11 +259,14 @@ std::string serialise_response(const json& id, const Outcome& outcome) {
   if (const auto* failure = std::get_if<RpcFailure>(&outcome)) return serialise(make_error(id, *failure));
   // nlohmann's objects keep their members sorted by name: "id", "jsonrpc",
   // "result" is the order serialise(make_result(…)) writes.
-  std::string line = R"({"id":)";
-  line += serialise(id);
-  line += R"(,"jsonrpc":"2.0","result":)";
-  line += serialise(std::get<json>(outcome));
-  line += '}';
+  constexpr std::string_view kHead = R"({"id":)";
+  constexpr std::string_view kMiddle = R"(,"jsonrpc":"2.0","result":)";
+  const std::string id_text = serialise(id);
+  const std::string result_text = serialise(std::get<json>(outcome));
+  std::string line;
+  // Room for the newline the sender appends, so the line is allocated once.
+  line.reserve(kHead.size() + id_text.size() + kMiddle.size() + result_text.size() + 2);
+  line.append(kHead).append(id_text).append(kMiddle).append(result_text).push_back('}');
   return line;
 }
 

@@ -117,7 +117,11 @@ asio::awaitable<void> Session::write_loop() {
     std::string batch;
     std::size_t lines = 0;
     while (!queue_.empty() && lines < 64) {
-      batch += queue_.front();
+      if (batch.empty()) {
+        batch = std::move(queue_.front());  // one line, the usual case: no copy
+      } else {
+        batch += queue_.front();
+      }
       queue_.pop_front();
       ++lines;
     }
