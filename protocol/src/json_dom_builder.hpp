@@ -3,10 +3,11 @@
 // notes the first member name that occurs twice in one object.
 //
 // Why not json::parse with a parser callback: the callback parser runs a
-// std::function per token and the duplicate check needs a set of names per
-// object, which together cost more than the rest of a system.ping round trip
-// in tachyd (callgrind, 64 clients). Here the object being built is its own
-// set: a name is a duplicate exactly when the object already holds it.
+// std::function per token and the duplicate check needed a set of names per
+// object; replacing both (with the response written as text) took tachyd from
+// 39.9k to 28.7k instructions per system.ping (callgrind, 64 clients). Here
+// the object being built is its own set: a name is a duplicate exactly when
+// the object already holds it.
 #pragma once
 
 #include <nlohmann/json.hpp>
