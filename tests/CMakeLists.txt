@@ -49,7 +49,7 @@ endforeach()
 
 # White-box tests of internal headers.
 target_include_directories(geometry_bvh_slab_test PRIVATE ${PROJECT_SOURCE_DIR}/firmware/geometry/src)
-target_include_directories(protocol_json_dom_builder_test PRIVATE ${PROJECT_SOURCE_DIR}/protocol/src)
+target_include_directories(protocol_json_text_test PRIVATE ${PROJECT_SOURCE_DIR}/protocol/src)
 
 file(GLOB integration_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*_test.cpp)
 foreach(source ${integration_sources})

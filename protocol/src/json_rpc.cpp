@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tachy/protocol/json_rpc.hpp"
 
-#include "json_dom_builder.hpp"
+#include "json_text.hpp"
 
 #include <fmt/format.h>
 
@@ -26,9 +26,10 @@ std::string quoted(const json& value) {
   return truncate_utf8(serialise(value), kMaxQuotedBytes);
 }
 
-/// Checks what nlohmann's parser does not: nesting depth, so that no deep
-/// structure is ever built, and NUL bytes, which its lexer treats as end of
-/// input (so "{}\0garbage" would otherwise be accepted). String contents are
+/// Checks what the JSON reader does not: nesting depth, so that no deep
+/// structure is ever built (and the reader, which recurses per level, stays
+/// shallow), and NUL bytes, which it treats as end of input (so
+/// "{}\0garbage" would otherwise be accepted). String contents are
 /// skipped, escapes included, so brackets inside strings do not count.
 std::optional<std::string> prescan(std::string_view text, std::size_t max_depth) {
   std::size_t depth = 0;
@@ -67,14 +68,6 @@ std::optional<std::string> prescan(std::string_view text, std::size_t max_depth)
     }
   }
   return std::nullopt;
-}
-
-/// nlohmann's what() starts with "[json.exception.parse_error.101] "; the
-/// client needs only the description.
-std::string parser_detail(std::string_view what) {
-  const std::size_t prefix_end = what.find("] ");
-  if (prefix_end != std::string_view::npos) what.remove_prefix(prefix_end + 2);
-  return truncate_utf8(what, kMaxDetailBytes);
 }
 
 Rejection reject(const json& id, RpcError error, std::string_view message) {
@@ -161,26 +154,23 @@ ParsedLine parse_line(std::string_view line, const ParseLimits& limits) {
     return parsed;
   }
 
-  // A member name twice in one object: nlohmann keeps the last of them
-  // silently, so {"method":"system.ping","method":"instrument.move"} would
+  if (auto request = detail::read_plain_request(line)) {
+    parsed.items.emplace_back(std::move(*request));
+    return parsed;
+  }
+
+  // A member name twice in one object: json::parse (like most parsers) keeps
+  // the last of them silently, so {"method":"system.ping","method":"instrument.move"} would
   // run a move while a proxy or log that reads the first saw a ping; such a
   // line is refused instead (RFC 8259 §4 leaves duplicates' meaning open;
   // I-JSON, RFC 7493 §2.3, forbids them).
   json document;
-  detail::JsonDomBuilder builder(document);
-  bool well_formed = false;
-  try {
-    well_formed = json::sax_parse(line.begin(), line.end(), &builder);
-  } catch (const json::exception& error) {
-    parsed.items.emplace_back(parse_failure(parser_detail(error.what())));
+  const detail::JsonTextResult text = detail::parse_json_text(line, document);
+  if (text.error) {
+    parsed.items.emplace_back(parse_failure(truncate_utf8(*text.error, kMaxDetailBytes)));
     return parsed;
   }
-  if (!well_formed) {
-    // parse_error (syntax, UTF-8) and out_of_range 406 (number overflow) alike.
-    parsed.items.emplace_back(parse_failure(parser_detail(builder.error_what())));
-    return parsed;
-  }
-  if (const auto& name = builder.first_duplicate()) {
+  if (const auto& name = text.first_duplicate) {
     parsed.items.emplace_back(parse_failure(fmt::format("duplicate member {} in an object", quoted(json(*name)))));
     return parsed;
   }

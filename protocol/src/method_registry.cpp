@@ -40,6 +40,9 @@ std::optional<std::string> method_info_problem(const MethodInfo& info) {
     return fmt::format("method name {} has an empty segment", shown(name));
   }
   if (info.description.empty()) return fmt::format("method {} has no description", name);
+  if (info.never_waits && !info.immediate) {
+    return fmt::format("method {}: only an immediate method can run within the read of its line (never_waits)", name);
+  }
   if (info.description.find_first_of("\r\n") != std::string::npos) {
     return fmt::format("method {}: the description must be one line", name);
   }

@@ -388,3 +388,41 @@ TEST_CASE("a batch whose reply outgrows the output queue stops running members a
   REQUIRE(reply.is_array());
   CHECK(reply.size() == 20);
 }
+
+TEST_CASE("answers the kernel cannot take at once arrive whole and in order") {
+  // The client first asks for far more than the kernel buffers hold without
+  // reading, so the rest waits in the daemon's own queue; then it reads one
+  // answer per further request it sends. Each later answer must wait behind
+  // the queued ones even when the kernel has room again.
+  DaemonFixture daemon;
+  set_output_limits(daemon, 4 * 1024 * 1024, 4096);
+  auto client = daemon.connect();
+  constexpr int kLarge = 100;  // system.methods: several kilobytes each
+  constexpr int kTotal = 2 * kLarge;
+  std::string lines;
+  for (int id = 1; id <= kLarge; ++id) {
+    lines += R"({"jsonrpc":"2.0","method":"system.methods","id":)" + std::to_string(id) + "}\n";
+  }
+  REQUIRE_FALSE(client->send_line(lines.substr(0, lines.size() - 1)));
+  std::this_thread::sleep_for(200ms);  // the answers pile up unread
+  std::size_t large_bytes = 0;
+  for (int id = 1; id <= kTotal; ++id) {
+    if (id + kLarge <= kTotal) {
+      REQUIRE_FALSE(client->send_line(R"({"jsonrpc":"2.0","method":"system.ping","id":)" + std::to_string(id + kLarge) +
+                                      "}"));
+    }
+    const auto line = client->read_line(5s);
+    REQUIRE(std::holds_alternative<std::string>(line));
+    const auto answer = nlohmann::json::parse(std::get<std::string>(line));
+    REQUIRE(answer["id"] == id);
+    if (id <= kLarge) {
+      large_bytes += std::get<std::string>(line).size();
+      CHECK(answer["result"]["methods"].size() > 20);
+    } else {
+      CHECK(answer["result"]["pong"] == true);
+    }
+  }
+  // The premise: more than the client's receive buffer (128 KiB by default
+  // before it reads) and the daemon's send buffer could hold.
+  CHECK(large_bytes > 256 * 1024);
+}

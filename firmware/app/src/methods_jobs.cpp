@@ -178,7 +178,7 @@ void register_job_methods(MethodTable& methods, Services& services) {
                     ScanPlan{std::get<std::vector<core::Direction>>(std::move(path)), mode, nlohmann::json::object()});
               });
 
-  methods.add({"job.status", "state and progress of a job {job_id}", false, true, true},
+  methods.add({"job.status", "state and progress of a job {job_id}", false, true, true, /*never_waits=*/true},
               [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
                 ParamReader p{params};
                 const auto id = read_job_id(p);
@@ -187,7 +187,7 @@ void register_job_methods(MethodTable& methods, Services& services) {
                 if (auto* failure = std::get_if<RpcFailure>(&job)) co_return std::move(*failure);
                 co_return core::job_status_json(*std::get<const core::JobRecord*>(job));
               });
-  methods.add({"job.list", "every known job with its state, oldest first", false, true, true},
+  methods.add({"job.list", "every known job with its state, oldest first", false, true, true, /*never_waits=*/true},
               [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
                 ParamReader p{params};
                 if (auto failure = p.finish()) co_return *failure;

@@ -32,19 +32,19 @@ bool same_token(const std::string& a, const std::string& b) {
 }  // namespace
 
 void register_system_methods(MethodTable& methods, Services& services) {
-  methods.add({"system.ping", "liveness check: answers {\"pong\": true}", false, true, true},
+  methods.add({"system.ping", "liveness check: answers {\"pong\": true}", false, true, true, /*never_waits=*/true},
               [](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
                 ParamReader p{params};
                 if (auto failure = p.finish()) co_return *failure;
                 co_return nlohmann::json{{"pong", true}};
               });
-  methods.add({"system.version", "daemon and protocol versions", false, false, true},
+  methods.add({"system.version", "daemon and protocol versions", false, false, true, /*never_waits=*/true},
               [](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
                 ParamReader p{params};
                 if (auto failure = p.finish()) co_return *failure;
                 co_return nlohmann::json{{"version", kVersion}, {"protocol", 1}};
               });
-  methods.add({"system.methods", "every method this daemon implements, with a one-line description", false, true, true},
+  methods.add({"system.methods", "every method this daemon implements, with a one-line description", false, true, true, /*never_waits=*/true},
               [&methods](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
                 ParamReader p{params};
                 if (auto failure = p.finish()) co_return *failure;
@@ -61,7 +61,7 @@ void register_system_methods(MethodTable& methods, Services& services) {
                 session.set_authenticated();
                 co_return nlohmann::json{{"authenticated", true}, {"required", true}};
               });
-  methods.add({"system.status", "controller state, running job, control holder and clients", false, true, true},
+  methods.add({"system.status", "controller state, running job, control holder and clients", false, true, true, /*never_waits=*/true},
               [&services](const nlohmann::json& params, Session& session) -> asio::awaitable<Outcome> {
                 ParamReader p{params};
                 if (auto failure = p.finish()) co_return *failure;

@@ -33,6 +33,10 @@ Session::Session(asio::ip::tcp::socket socket, Server& server, std::uint64_t id)
   const auto endpoint = socket_.remote_endpoint(ec);
   peer_ = ec ? std::string{"?"} : fmt::format("{}:{}", endpoint.address().to_string(), endpoint.port());
   authenticated_ = !server.config().token.has_value();
+  // Non-blocking for the direct writes in enqueue(); Asio's own operations
+  // are unaffected.
+  socket_.non_blocking(true, ec);
+  direct_writes_ = !ec;
 }
 
 Session::~Session() = default;
@@ -61,6 +65,18 @@ void Session::close() {
 
 void Session::enqueue(std::string line) {
   line.push_back('\n');
+  if (direct_writes_ && !writing_ && queue_.empty()) {
+    // Nothing is ahead of this line, so it may go to the kernel at once,
+    // which on a connection that keeps up takes it whole: no wake-up of the
+    // writer, no asynchronous operation (on tachyd's request path those cost
+    // more than the request itself). What the kernel does not take goes to
+    // the writer; an error is left for the writer to meet again and close on,
+    // so an event delivered to many sessions never closes one mid-delivery.
+    boost::system::error_code ec;
+    const std::size_t written = socket_.write_some(asio::buffer(line), ec);
+    if (!ec && written == line.size()) return;
+    if (!ec) line.erase(0, written);
+  }
   queued_bytes_ += line.size();
   queue_.push_back(std::move(line));
   write_signal_.cancel_one();
@@ -125,8 +141,10 @@ asio::awaitable<void> Session::write_loop() {
       queue_.pop_front();
       ++lines;
     }
+    writing_ = true;
     auto [ec, written] = co_await asio::async_write(socket_, asio::buffer(batch), asio::as_tuple(asio::use_awaitable));
     (void)written;
+    writing_ = false;
     queued_bytes_ -= batch.size();
     if (ec) {
       close();
@@ -162,7 +180,9 @@ asio::awaitable<void> Session::read_loop() {
     if (ec == asio::error::eof) {
       // The client will send nothing more; answer what it sent (a last line
       // without its newline included), then close.
-      if (auto last = framer_.finish()) on_framer_event(std::move(*last));
+      if (auto last = framer_.finish()) {
+        if (auto now = on_framer_event(std::move(*last))) co_await handle_parsed(std::move(*now));
+      }
       input_closed_ = true;
       close_if_drained();
       co_return;
@@ -174,14 +194,17 @@ asio::awaitable<void> Session::read_loop() {
     last_received_ = std::chrono::steady_clock::now();
     events.clear();
     framer_.feed(std::string_view(buffer.data(), n), events);
-    for (auto& event : events) on_framer_event(std::move(event));
+    for (auto& event : events) {
+      if (auto now = on_framer_event(std::move(event))) co_await handle_parsed(std::move(*now));
+      if (closed_) co_return;
+    }
   }
 }
 
-void Session::on_framer_event(protocol::FramerEvent event) {
+std::optional<protocol::ParsedLine> Session::on_framer_event(protocol::FramerEvent event) {
   if (auto* too_long = std::get_if<protocol::LineTooLong>(&event)) {
     send(protocol::serialise(protocol::make_line_too_long(framer_.max_line_bytes(), too_long->discarded_bytes)));
-    return;
+    return std::nullopt;
   }
   protocol::ParsedLine parsed = protocol::parse_line(std::get<std::string>(event));
   if (!parsed.batch && std::holds_alternative<protocol::Rejection>(parsed.items.front())) {
@@ -190,7 +213,7 @@ void Session::on_framer_event(protocol::FramerEvent event) {
     // every bad line is answered, however many there are (the output queue
     // bounds what a client that does not read can cost).
     send(protocol::serialise(std::get<protocol::Rejection>(parsed.items.front()).response));
-    return;
+    return std::nullopt;
   }
   if (in_flight_ >= server_.config().limits.max_requests_in_flight) {
     // Refuse each request of the line with its own id; notifications get no
@@ -209,19 +232,26 @@ void Session::on_framer_event(protocol::FramerEvent event) {
                       server_.config().limits.max_requests_in_flight)));
     }
     if (auto reply = protocol::assemble_reply(parsed.batch, std::move(refusals))) send(protocol::serialise(*reply));
-    return;
+    return std::nullopt;
   }
   ++in_flight_;
-  if (is_immediate(parsed)) {
-    auto self = shared_from_this();
-    asio::co_spawn(
-        socket_.get_executor(),
-        [self, parsed = std::move(parsed)]() mutable { return self->handle_parsed(std::move(parsed)); },
-        asio::detached);
-  } else {
-    pending_.push_back(std::move(parsed));
-    pending_signal_.cancel_one();
+  switch (dispatch_of(parsed)) {
+    case Dispatch::in_read:
+      return parsed;
+    case Dispatch::own_task: {
+      auto self = shared_from_this();
+      asio::co_spawn(
+          socket_.get_executor(),
+          [self, parsed = std::move(parsed)]() mutable { return self->handle_parsed(std::move(parsed)); },
+          asio::detached);
+      return std::nullopt;
+    }
+    case Dispatch::in_order:
+      break;
   }
+  pending_.push_back(std::move(parsed));
+  pending_signal_.cancel_one();
+  return std::nullopt;
 }
 
 asio::awaitable<void> Session::request_worker() {
@@ -238,12 +268,14 @@ asio::awaitable<void> Session::request_worker() {
   }
 }
 
-bool Session::is_immediate(const protocol::ParsedLine& parsed) const {
-  if (parsed.batch || parsed.items.size() != 1) return false;
+Session::Dispatch Session::dispatch_of(const protocol::ParsedLine& parsed) const {
+  if (parsed.batch || parsed.items.size() != 1) return Dispatch::in_order;
   const auto* request = std::get_if<protocol::Request>(&parsed.items.front());
-  if (request == nullptr) return true;  // an error answer needs no instrument
+  if (request == nullptr) return Dispatch::in_read;  // an error answer needs no instrument
   const auto* entry = server_.methods().find(request->method);
-  return entry == nullptr || entry->info.immediate;
+  if (entry == nullptr) return Dispatch::in_read;  // method_not_found
+  if (!entry->info.immediate) return Dispatch::in_order;
+  return entry->info.never_waits ? Dispatch::in_read : Dispatch::own_task;
 }
 
 asio::awaitable<void> Session::handle_parsed(protocol::ParsedLine parsed) {

@@ -169,7 +169,7 @@ TEST_CASE("a number overflowing a double is a parse error and an underflowing on
   const json overflow =
       single_rejection(parse_line(R"({"jsonrpc":"2.0","method":"m","params":{"x":1e400},"id":1})"));
   check_error(overflow, RpcError::parse_error);
-  CHECK(message_of(overflow) == "parse error: number overflow parsing '1e400'");
+  CHECK(message_of(overflow) == "parse error: number overflow parsing '1e400' at byte 45");
   check_error(single_rejection(parse_line(R"({"jsonrpc":"2.0","method":"m","params":{"x":-1e400},"id":1})")),
               RpcError::parse_error);
   check_error(single_rejection(parse_line(R"({"jsonrpc":"2.0","method":"m","id":1e400})")), RpcError::parse_error);

@@ -109,6 +109,12 @@ TEST_CASE("method names must be dotted lowercase and descriptions one line") {
   CHECK(problem("scan.start", "two\nlines") == "method scan.start: the description must be one line");
 }
 
+TEST_CASE("only an immediate method may be marked as never waiting") {
+  CHECK(method_info_problem(MethodInfo{"system.ping", "liveness", false, true, true, true}) == std::nullopt);
+  CHECK(method_info_problem(MethodInfo{"system.ping", "liveness", false, true, false, true}) ==
+        "method system.ping: only an immediate method can run within the read of its line (never_waits)");
+}
+
 TEST_CASE("dispatch answers a request with the handler's result") {
   const Registry registry = make_registry();
   Session session;

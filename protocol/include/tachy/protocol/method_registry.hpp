@@ -38,6 +38,13 @@ struct MethodInfo {
   /// earlier requests: for stop and cancel (which must pre-empt) and for
   /// queries that never wait for the instrument.
   bool immediate = false;
+  /// An immediate method whose handler never suspends (it reads daemon state
+  /// only): the session runs it within the read of its line rather than as a
+  /// task of its own (on system.ping that saved 3.8k of tachyd's 20.8k
+  /// instructions per request, callgrind). A hint about cost, not a condition
+  /// of correctness: a handler that did wait would only hold up the lines
+  /// after its own on that connection.
+  bool never_waits = false;
 };
 
 /// Why `info` cannot be registered, or nullopt when it can.

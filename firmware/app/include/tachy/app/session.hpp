@@ -6,7 +6,14 @@
 // arrived (so a script piping move, then measure, into nc measures where it
 // moved). Methods marked `immediate` in the method table (instrument.stop,
 // job.cancel, status queries) skip that queue and run at once, so a stop
-// pre-empts a move sent before it. Members of a batch run in order.
+// pre-empts a move sent before it. Members of a batch run in order. The
+// immediate methods that never wait (ping, status queries) and error answers
+// run within the read of their line, so such a request is read, answered and
+// written in one go; stop and cancel, which may wait for the instrument, run
+// as tasks of their own, so the lines after them are read meanwhile.
+//
+// Answers go to the kernel at once when nothing is queued ahead of them; the
+// write loop takes over only what the kernel does not take.
 //
 // A client that half-closes (shutdown of its sending side, as `nc -q` does)
 // still gets every answer: the connection closes once the requests it sent
@@ -66,11 +73,18 @@ class Session final : public std::enable_shared_from_this<Session>, public Event
   boost::asio::awaitable<void> write_loop();
   boost::asio::awaitable<void> idle_watchdog();
   boost::asio::awaitable<void> request_worker();
-  void on_framer_event(protocol::FramerEvent event);
+  /// Where a request line runs: behind the connection's earlier requests
+  /// (request_worker), as a task of its own (immediate methods that may
+  /// wait: stop, cancel), or within the read of its line (immediate methods
+  /// that never wait, and error answers).
+  enum class Dispatch { in_order, own_task, in_read };
+  /// Answers or schedules one framed line; returns it when it is to run
+  /// within the read (the read loop awaits it before the next line).
+  [[nodiscard]] std::optional<protocol::ParsedLine> on_framer_event(protocol::FramerEvent event);
   boost::asio::awaitable<void> handle_parsed(protocol::ParsedLine parsed);
   /// Runs a batch's members in order; the reply is bounded by the output queue.
   boost::asio::awaitable<void> run_batch(const protocol::ParsedLine& parsed);
-  bool is_immediate(const protocol::ParsedLine& parsed) const;
+  Dispatch dispatch_of(const protocol::ParsedLine& parsed) const;
   void close_if_drained();
   /// The serialised response; nullopt for a notification.
   boost::asio::awaitable<std::optional<std::string>> run_request(const protocol::Request& request);
@@ -84,6 +98,8 @@ class Session final : public std::enable_shared_from_this<Session>, public Event
   protocol::LineFramer framer_;
   std::deque<std::string> queue_;
   std::size_t queued_bytes_ = 0;
+  bool writing_ = false;        ///< the writer has a batch in flight
+  bool direct_writes_ = false;  ///< the socket is non-blocking: enqueue() may write itself
   boost::asio::steady_timer write_signal_;
   boost::asio::steady_timer idle_timer_;
   std::chrono::steady_clock::time_point last_received_;
