@@ -390,6 +390,9 @@ JsonTextResult parse_json_text(std::string_view text, json& document) {
     result.error = fmt::format("{} at byte {}", builder.stop_reason(), byte);
   } else if (parsed.Code() == rapidjson::kParseErrorNumberTooBig) {
     result.error = fmt::format("number overflow parsing '{}' at byte {}", literal_at(text, parsed.Offset()), byte);
+  } else if (parsed.Offset() >= text.size() && parsed.Code() != rapidjson::kParseErrorDocumentEmpty) {
+    // A truncated line (a client that split a request over two lines).
+    result.error = fmt::format("the line ends inside the JSON value: {} at byte {}", describe(parsed.Code()), byte);
   } else {
     result.error = fmt::format("{} at byte {}", describe(parsed.Code()), byte);
   }

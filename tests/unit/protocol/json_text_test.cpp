@@ -172,6 +172,8 @@ TEST_CASE("invalid text fails where json::parse fails, saying where") {
   CHECK(build(R"({"a":"\udc00"})").error.starts_with("a \\u escape of a lone UTF-16 surrogate"));
   CHECK(build(R"({"a":1,})").error == "expected a member name in double quotes at byte 8");
   CHECK(build("{\"a\":1} x").error == "text after the JSON value at byte 9");
+  CHECK(build(R"({"a":[1,2)").error == "the line ends inside the JSON value: expected ',' or ']' after an array element at byte 10");
+  CHECK(build("").error == "no JSON value at byte 1");
 }
 
 TEST_CASE("mutated request lines: accepted exactly when json::parse accepts them, with its document") {
