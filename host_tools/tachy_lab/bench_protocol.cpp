@@ -243,7 +243,7 @@ void bench_protocol(BenchReport& report, const BenchSettings& settings) {
     });
 
     const std::size_t single = settings.quick ? 200 : 3000;
-    const std::size_t each_of_64 = settings.quick ? 10 : 150;
+    const std::size_t each_of_64 = settings.quick ? 10 : 1000;
     const std::size_t paced_each_of_64 = settings.quick ? 10 : 100;  // 2 s at 50 Hz
     constexpr auto kPacedPeriod = std::chrono::milliseconds(20);
     for (const char* method : {"system.ping", "instrument.angles"}) {

@@ -138,6 +138,46 @@ Incoming validate_request(json& value) {
   return request;
 }
 
+/// Writes JSON text as json::dump(-1, ' ', false, replace) does, with one
+/// serializer per thread into one buffer that keeps its capacity. json::dump
+/// builds a serializer per call (a 512-byte indent string, an output adapter,
+/// the locale's separators) and grows its result from empty: two of them were
+/// a fifth of tachyd's instructions per instrument.angles request. The
+/// serializer is nlohmann's own (its detail namespace, as dump uses it), so
+/// the text is the same to the byte (tests/unit/protocol/json_rpc_test.cpp).
+class LineWriter {
+ public:
+  std::string& start() {
+    text_.clear();
+    return text_;
+  }
+  std::string& text() { return text_; }
+  void write(const json& value) { serializer_.dump(value, false, false, 0); }
+  /// The line, with room for the newline the sender appends.
+  std::string finish() {
+    std::string line;
+    line.reserve(text_.size() + 1);
+    line.append(text_);
+    // A rare huge line (a journal page) does not stay allocated for good.
+    constexpr std::size_t kKeptCapacity = 64 * 1024;
+    if (text_.capacity() > kKeptCapacity) {
+      text_.clear();
+      text_.shrink_to_fit();
+    }
+    return line;
+  }
+
+ private:
+  std::string text_;  // before serializer_, which holds a reference to it
+  nlohmann::detail::serializer<json> serializer_{nlohmann::detail::output_adapter<char>(text_), ' ',
+                                                 json::error_handler_t::replace};
+};
+
+LineWriter& thread_line_writer() {
+  thread_local LineWriter writer;
+  return writer;
+}
+
 json error_data(std::string_view code, json details) {
   if (details.is_null()) return json{{"code", code}};
   if (!details.is_object()) return json{{"code", code}, {"detail", std::move(details)}};
@@ -251,13 +291,13 @@ std::string serialise_response(const json& id, const Outcome& outcome) {
   // "result" is the order serialise(make_result(…)) writes.
   constexpr std::string_view kHead = R"({"id":)";
   constexpr std::string_view kMiddle = R"(,"jsonrpc":"2.0","result":)";
-  const std::string id_text = serialise(id);
-  const std::string result_text = serialise(std::get<json>(outcome));
-  std::string line;
-  // Room for the newline the sender appends, so the line is allocated once.
-  line.reserve(kHead.size() + id_text.size() + kMiddle.size() + result_text.size() + 2);
-  line.append(kHead).append(id_text).append(kMiddle).append(result_text).push_back('}');
-  return line;
+  LineWriter& writer = thread_line_writer();
+  writer.start().append(kHead);
+  writer.write(id);
+  writer.text().append(kMiddle);
+  writer.write(std::get<json>(outcome));
+  writer.text().push_back('}');
+  return writer.finish();
 }
 
 json make_notification(std::string_view method, json params) {
@@ -298,7 +338,10 @@ std::string truncate_utf8(std::string_view text, std::size_t max_bytes) {
 }
 
 std::string serialise(const json& message) {
-  return message.dump(-1, ' ', false, json::error_handler_t::replace);
+  LineWriter& writer = thread_line_writer();
+  writer.start();
+  writer.write(message);
+  return writer.finish();
 }
 
 }  // namespace tachy::protocol

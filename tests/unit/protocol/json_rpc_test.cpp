@@ -417,6 +417,26 @@ TEST_CASE("serialise writes one line and never throws on bad UTF-8") {
   CHECK(json::parse(broken_wire)["result"] == "ok \xEF\xBF\xBD\xEF\xBF\xBD end");  // U+FFFD each
 }
 
+TEST_CASE("serialise writes the bytes json::dump writes, call after call") {
+  // serialise keeps one serializer per thread; each line must still be what
+  // a fresh dump gives, whatever came before it (a long line, bad UTF-8).
+  std::mt19937_64 rng(23);
+  const std::vector<std::string> texts = {"", "a", "é日本😀", "tab\t\"q\"\\", std::string("\xff\xfe bad"),
+                                          std::string(70000, 'x'), "\x01\x1f", "\u2028"};
+  for (int trial = 0; trial < 500; ++trial) {
+    json value = json::object();
+    value["text"] = texts[rng() % texts.size()];
+    value["i"] = static_cast<std::int64_t>(rng()) >> (rng() % 64);
+    value["u"] = static_cast<std::uint64_t>(rng());
+    value["d"] = std::ldexp(static_cast<double>(rng() % 1000000) - 500000.0, static_cast<int>(rng() % 200) - 100);
+    value["whole"] = static_cast<double>(rng() % 100);
+    value["list"] = json::array({nullptr, true, false, 1.5e-7, json::object(), json::array()});
+    value["nan"] = std::numeric_limits<double>::quiet_NaN();
+    const json item = trial % 3 == 0 ? json(value["text"]) : value;
+    CHECK(serialise(item) == item.dump(-1, ' ', false, json::error_handler_t::replace));
+  }
+}
+
 TEST_CASE("non-finite doubles serialise as null") {
   // Documented hazard: results must be checked before they are sent.
   const std::string wire = serialise(make_result(1, std::numeric_limits<double>::quiet_NaN()));
