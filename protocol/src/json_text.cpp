@@ -2,7 +2,6 @@
 #include "json_text.hpp"
 
 #include <fmt/format.h>
-#include <rapidjson/memorystream.h>
 #include <rapidjson/reader.h>
 
 #include <algorithm>
@@ -19,9 +18,15 @@ namespace {
 
 using nlohmann::json;
 
-/// Strings are checked for UTF-8 as they are read; numbers come as their
-/// literal so they are converted by nlohmann's rules (below), not RapidJSON's.
-constexpr unsigned kReadFlags = rapidjson::kParseValidateEncodingFlag | rapidjson::kParseNumbersAsStringsFlag;
+/// Strings are checked for UTF-8 as they are read and decoded in place, in a
+/// copy of the line (kParseInsituFlag: no copying into the reader's stack);
+/// numbers come as their literal so they are converted by nlohmann's rules
+/// (below), not RapidJSON's. In place, the reader never uses its stack at
+/// all, which also keeps clear of that stack's first use, undefined
+/// behaviour in this RapidJSON (a null pointer plus an offset,
+/// internal/stack.h:117, found by the protocol_codec fuzz target).
+constexpr unsigned kReadFlags =
+    rapidjson::kParseInsituFlag | rapidjson::kParseValidateEncodingFlag | rapidjson::kParseNumbersAsStringsFlag;
 
 /// The decimal exponent of a number literal's leading digit (0.001e3 → 0),
 /// near enough to tell a value too large for a double from one too small:
@@ -318,11 +323,24 @@ std::size_t skip_bom(std::string_view& text) {
   return 3;
 }
 
-/// One reader per thread: its stack keeps its capacity between lines, so a
-/// request costs no allocation here.
 rapidjson::Reader& thread_reader() {
   thread_local rapidjson::Reader reader;
   return reader;
+}
+
+/// `text` copied into a per-thread buffer the reader may write into, ending
+/// in the NUL the in-place stream stops at (the caller has refused NUL bytes
+/// inside the line). The buffer keeps its capacity, so a line costs a copy,
+/// not an allocation.
+rapidjson::InsituStringStream insitu_copy(std::string_view text) {
+  thread_local std::string buffer;
+  constexpr std::size_t kKeptCapacity = 64 * 1024;  // tachyd's line limit
+  if (buffer.capacity() > kKeptCapacity && text.size() <= kKeptCapacity) {
+    buffer.clear();
+    buffer.shrink_to_fit();
+  }
+  buffer.assign(text);
+  return rapidjson::InsituStringStream(buffer.data());
 }
 
 std::string_view describe(rapidjson::ParseErrorCode code) {
@@ -378,7 +396,7 @@ std::string_view literal_at(std::string_view text, std::size_t offset) {
 JsonTextResult parse_json_text(std::string_view text, json& document) {
   const std::size_t skipped = skip_bom(text);
   DocumentBuilder builder(document);
-  rapidjson::MemoryStream stream(text.data(), text.size());
+  rapidjson::InsituStringStream stream = insitu_copy(text);
   const rapidjson::ParseResult parsed = thread_reader().Parse<kReadFlags>(stream, builder);
   JsonTextResult result;
   if (!parsed.IsError()) {
@@ -403,7 +421,7 @@ std::optional<Request> read_plain_request(std::string_view text) {
   skip_bom(text);
   std::optional<Request> request{std::in_place};
   RequestReader reader(*request);
-  rapidjson::MemoryStream stream(text.data(), text.size());
+  rapidjson::InsituStringStream stream = insitu_copy(text);
   const rapidjson::ParseResult parsed = thread_reader().Parse<kReadFlags>(stream, reader);
   if (parsed.IsError() || !reader.complete()) return std::nullopt;
   return request;
