@@ -4,8 +4,7 @@
 // controller) with 1 and with 64 concurrent clients, against an in-process
 // tachyd on the simulated instrument. Baseline: the same clients against a
 // bare NDJSON responder (read a line, write a line) — what TCP on loopback
-// and the client itself cost. The clients run on one thread of their own
-// (bench_load_clients.hpp).
+// and the client itself cost. The clients run as coroutines on one thread.
 //
 // Two loads with 64 clients:
 //  - saturating: each client sends its next request as soon as the answer
@@ -22,6 +21,7 @@
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/post.hpp>
 #include <boost/asio/read_until.hpp>
+#include <boost/asio/steady_timer.hpp>
 #include <boost/asio/use_awaitable.hpp>
 #include <boost/asio/write.hpp>
 #include <fmt/format.h>
@@ -37,7 +37,6 @@
 #include <unistd.h>
 #include <vector>
 
-#include "bench_load_clients.hpp"
 #include "bench_report.hpp"
 #include "tachy/app/daemon.hpp"
 
@@ -46,6 +45,10 @@ namespace {
 
 namespace asio = boost::asio;
 using asio::ip::tcp;
+using Clock = std::chrono::steady_clock;
+
+constexpr std::size_t kWarmupRequests = 5;  // per client, not recorded (connection set-up, first allocations)
+constexpr auto kRunTimeout = std::chrono::seconds(120);
 
 /// A server on its own thread and io_context; stopped and joined on destruction.
 class ServerThread {
@@ -105,6 +108,101 @@ asio::awaitable<void> accept_lines(std::shared_ptr<tcp::acceptor> acceptor) {
   }
 }
 
+struct ClientStats {
+  std::vector<double> latencies_s;
+  std::size_t errors = 0;
+};
+
+/// How a client spaces its requests: back to back, or one per period at a
+/// given phase.
+struct Pacing {
+  Clock::duration period{0};  ///< zero: the next request as soon as the answer is in
+  Clock::duration phase{0};   ///< delay of the first request
+};
+
+asio::awaitable<void> client(std::uint16_t port, std::string method, std::size_t requests, Pacing pacing,
+                             ClientStats& stats) {
+  const auto executor = co_await asio::this_coro::executor;
+  tcp::socket socket(executor);
+  co_await socket.async_connect({asio::ip::make_address("127.0.0.1"), port}, asio::use_awaitable);
+  socket.set_option(tcp::no_delay(true));
+  asio::steady_timer timer(executor);
+  auto next_send = Clock::now() + pacing.phase;
+  std::string buffer;
+  for (std::size_t k = 0; k < requests + kWarmupRequests; ++k) {
+    if (pacing.period > Clock::duration::zero()) {
+      // A late answer delays the next request; the schedule does not catch
+      // up with a burst, so one slow answer is not followed by queued ones.
+      next_send = std::max(next_send, Clock::now());
+      timer.expires_at(next_send);
+      co_await timer.async_wait(asio::use_awaitable);
+      next_send += pacing.period;
+    }
+    const std::string line = fmt::format(R"({{"jsonrpc":"2.0","id":{},"method":"{}"}})" "\n", k + 1, method);
+    const auto sent = Clock::now();
+    co_await asio::async_write(socket, asio::buffer(line), asio::use_awaitable);
+    const std::size_t n = co_await asio::async_read_until(socket, asio::dynamic_buffer(buffer), '\n', asio::use_awaitable);
+    const double latency_s = std::chrono::duration<double>(Clock::now() - sent).count();
+    // An error answer (busy: another client's reading occupies the
+    // instrument) is counted, not timed: the figures are round trips that
+    // delivered what was asked for.
+    const bool error = buffer.find("\"error\":") < n;
+    buffer.erase(0, n);
+    if (k < kWarmupRequests) continue;
+    if (error) {
+      ++stats.errors;
+    } else {
+      stats.latencies_s.push_back(latency_s);
+    }
+  }
+}
+
+struct RunResult {
+  std::vector<double> latencies_s;  ///< of the successful answers, sorted
+  std::size_t errors = 0;
+  double wall_s = 0.0;
+  double percentile(double p) const {
+    const auto i = static_cast<std::size_t>(p * static_cast<double>(latencies_s.size() - 1) + 0.5);
+    return latencies_s[std::min(i, latencies_s.size() - 1)];
+  }
+  /// Successful answers per second.
+  double throughput() const { return static_cast<double>(latencies_s.size()) / wall_s; }
+};
+
+/// Runs `clients` clients of `requests` requests each; with a period, client
+/// i sends its first request at i·period/clients, so the requests arrive
+/// evenly spread, the same schedule for the baseline and for tachyd.
+RunResult run_clients(std::uint16_t port, const std::string& method, std::size_t clients, std::size_t requests,
+                      Clock::duration period = Clock::duration::zero()) {
+  asio::io_context io;
+  std::vector<ClientStats> stats(clients);
+  std::vector<Pacing> pacing(clients);
+  for (std::size_t i = 0; i < clients; ++i) {
+    pacing[i] = {period, period * static_cast<Clock::rep>(i) / static_cast<Clock::rep>(clients)};
+  }
+  std::exception_ptr failure;
+  std::size_t done = 0;
+  const auto started = Clock::now();
+  for (std::size_t i = 0; i < clients; ++i) {
+    asio::co_spawn(io, client(port, method, requests, pacing[i], stats[i]), [&](std::exception_ptr e) {
+      if (e && !failure) failure = e;
+      ++done;
+    });
+  }
+  io.run_for(kRunTimeout);
+  RunResult result;
+  result.wall_s = std::chrono::duration<double>(Clock::now() - started).count();
+  if (failure) std::rethrow_exception(failure);
+  if (done != clients) throw std::runtime_error(fmt::format("bench: {} clients of {} did not finish within {} s", clients - done, clients, kRunTimeout.count()));
+  for (const auto& s : stats) {
+    result.latencies_s.insert(result.latencies_s.end(), s.latencies_s.begin(), s.latencies_s.end());
+    result.errors += s.errors;
+  }
+  if (result.latencies_s.empty()) throw std::runtime_error("bench: no " + method + " call succeeded");
+  std::sort(result.latencies_s.begin(), result.latencies_s.end());
+  return result;
+}
+
 }  // namespace
 
 void bench_protocol(BenchReport& report, const BenchSettings& settings) {
@@ -152,8 +250,8 @@ void bench_protocol(BenchReport& report, const BenchSettings& settings) {
       const std::string key = std::string(method) == "system.ping" ? "ping" : "angles";
       for (const std::size_t clients : {std::size_t{1}, std::size_t{64}}) {
         const std::size_t requests = clients == 1 ? single : each_of_64;
-        const LoadResult base = run_load({responder.port(), method, clients, requests});
-        const LoadResult got = run_load({tachyd.port(), method, clients, requests});
+        const RunResult base = run_clients(responder.port(), method, clients, requests);
+        const RunResult got = run_clients(tachyd.port(), method, clients, requests);
         const std::string suffix = fmt::format("{}_client{}", clients, clients == 1 ? "" : "s");
         const std::string what = fmt::format("bare NDJSON responder, {} client(s)", clients);
         const std::optional<double> target = clients == 64 ? std::optional<double>(1000.0) : std::nullopt;
@@ -166,8 +264,8 @@ void bench_protocol(BenchReport& report, const BenchSettings& settings) {
         report.note(fmt::format("protocol.{}.{}.ok_answers", key, suffix), got.latencies_s.size());
         report.note(fmt::format("protocol.{}.{}.error_answers", key, suffix), got.errors);
       }
-      const LoadResult base = run_load({responder.port(), method, 64, paced_each_of_64, kPacedPeriod});
-      const LoadResult got = run_load({tachyd.port(), method, 64, paced_each_of_64, kPacedPeriod});
+      const RunResult base = run_clients(responder.port(), method, 64, paced_each_of_64, kPacedPeriod);
+      const RunResult got = run_clients(tachyd.port(), method, 64, paced_each_of_64, kPacedPeriod);
       const std::string what = "bare NDJSON responder, 64 clients at 50 Hz";
       report.add({fmt::format("protocol.{}.p50.64_clients_50hz", key), got.percentile(0.50) * 1e6, "us",
                   base.percentile(0.50) * 1e6, what, std::nullopt, false});
