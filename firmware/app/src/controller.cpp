@@ -416,7 +416,12 @@ nlohmann::json Controller::measurement_json(const core::JournalRecord& r) const 
   return out;
 }
 
-void Controller::publish_state() { events_.publish(Topic::state, status_json()); }
+void Controller::publish_state() {
+  // Every reading passes through two states; with nobody subscribed the
+  // status need not be built (it was 5 % of an instrument.angles request).
+  if (!events_.has_subscribers(Topic::state)) return;
+  events_.publish(Topic::state, status_json());
+}
 
 void Controller::publish_progress(const core::JobRecord& job) {
   if (!events_.has_subscribers(Topic::progress)) return;
