@@ -45,9 +45,9 @@ Controller::Controller(asio::any_io_executor executor, hal::Instrument& instrume
 Controller::~Controller() {
   *alive_ = false;
   if (angles_timer_) angles_timer_->cancel();
-  notify_all(stop_waiters_);
-  notify_all(stream_waiters_);
-  notify_all(reading_waiters_);
+  stop_waiters_.notify_all();
+  stream_waiters_.notify_all();
+  reading_waiters_.notify_all();
 }
 
 double Controller::instrument_now_s() const {
@@ -140,7 +140,7 @@ asio::awaitable<Outcome> Controller::angles() {
   // instead of busy, so many clients can poll the angles at once.
   if (client_reading_) {
     auto alive = alive_;
-    co_await wait_on(reading_waiters_);
+    co_await reading_waiters_.wait();
     if (!*alive) co_return RpcFailure::app(AppError::cancelled, "the daemon is shutting down");
     if (last_client_reading_) co_return *last_client_reading_;
   }
@@ -148,7 +148,7 @@ asio::awaitable<Outcome> Controller::angles() {
   auto reading = co_await read_angles();
   client_reading_ = false;
   last_client_reading_ = reading;
-  notify_all(reading_waiters_);
+  reading_waiters_.notify_all();
   co_return reading;
 }
 
@@ -247,11 +247,11 @@ asio::awaitable<void> Controller::stop_instrument() {
     if (!result) log_warning("stop reported {}: {}", hal::to_string(result.error().code), result.error().message);
     submit(core::StopCompleted{});
   }
-  notify_all(stop_waiters_);
+  stop_waiters_.notify_all();
 }
 
 asio::awaitable<void> Controller::wait_for_stop() {
-  if (stop_in_flight_) co_await wait_on(stop_waiters_);
+  if (stop_in_flight_) co_await stop_waiters_.wait();
 }
 
 asio::awaitable<void> Controller::settle() {
@@ -260,24 +260,11 @@ asio::awaitable<void> Controller::settle() {
   // stream reading may have started meanwhile.
   while (*alive && (stop_in_flight_ || stream_reading_)) {
     if (stop_in_flight_) {
-      co_await wait_on(stop_waiters_);
+      co_await stop_waiters_.wait();
     } else {
-      co_await wait_on(stream_waiters_);
+      co_await stream_waiters_.wait();
     }
   }
-}
-
-asio::awaitable<void> Controller::wait_on(std::vector<std::shared_ptr<asio::steady_timer>>& waiters) {
-  auto timer = std::make_shared<asio::steady_timer>(executor_, asio::steady_timer::time_point::max());
-  waiters.push_back(timer);
-  // Woken by cancellation (notify_all).
-  co_await timer->async_wait(asio::as_tuple(asio::use_awaitable));
-}
-
-void Controller::notify_all(std::vector<std::shared_ptr<asio::steady_timer>>& waiters) {
-  auto woken = std::move(waiters);
-  waiters.clear();
-  for (auto& waiter : woken) waiter->cancel();
 }
 
 asio::awaitable<void> Controller::probe_link() {
@@ -473,7 +460,7 @@ asio::awaitable<void> Controller::stream_angles() {
       auto reading = co_await read_angles();
       if (!*alive) co_return;
       stream_reading_ = false;
-      notify_all(stream_waiters_);
+      stream_waiters_.notify_all();
       if (auto* value = std::get_if<nlohmann::json>(&reading)) events_.publish(Topic::angles, std::move(*value));
     }
     next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(

@@ -68,10 +68,10 @@ void Session::enqueue(std::string line) {
   if (direct_writes_ && !writing_ && queue_.empty()) {
     // Nothing is ahead of this line, so it may go to the kernel at once,
     // which on a connection that keeps up takes it whole: no wake-up of the
-    // writer, no asynchronous operation (on tachyd's request path those cost
-    // more than the request itself). What the kernel does not take goes to
-    // the writer; an error is left for the writer to meet again and close on,
-    // so an event delivered to many sessions never closes one mid-delivery.
+    // writer, no asynchronous operation (2.3k of tachyd's 23.1k instructions
+    // per system.ping, callgrind). What the kernel does not take goes to the
+    // writer; an error is left for the writer to meet again and close on, so
+    // an event delivered to many sessions never closes one mid-delivery.
     boost::system::error_code ec;
     const std::size_t written = socket_.write_some(asio::buffer(line), ec);
     if (!ec && written == line.size()) return;

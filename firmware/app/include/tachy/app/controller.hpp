@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "tachy/app/event_bus.hpp"
+#include "tachy/app/wait_list.hpp"
 #include "tachy/app/job_context.hpp"
 #include "tachy/app/scan_job.hpp"
 #include "tachy/core/job_table.hpp"
@@ -118,9 +119,6 @@ class Controller {
   /// command sent after instrument.stop, or racing a stream reading, runs
   /// after it instead of answering busy.
   boost::asio::awaitable<void> settle();
-  /// Suspends until notify_all(waiters) (a timer that never expires, woken by cancel).
-  boost::asio::awaitable<void> wait_on(std::vector<std::shared_ptr<boost::asio::steady_timer>>& waiters);
-  static void notify_all(std::vector<std::shared_ptr<boost::asio::steady_timer>>& waiters);
   boost::asio::awaitable<void> stream_angles();
   boost::asio::awaitable<void> probe_link();
   /// Journals a shot, publishes it, and returns the protocol object.
@@ -145,13 +143,13 @@ class Controller {
   bool stop_in_flight_ = false;
   bool link_probe_running_ = false;
   static constexpr std::chrono::seconds kLinkProbeInterval{1};
-  std::vector<std::shared_ptr<boost::asio::steady_timer>> stop_waiters_;
+  WaitList stop_waiters_{executor_};
   bool stream_reading_ = false;
-  std::vector<std::shared_ptr<boost::asio::steady_timer>> stream_waiters_;
+  WaitList stream_waiters_{executor_};
   /// instrument.angles calls that meet a reading in flight share its answer.
   bool client_reading_ = false;
   std::optional<protocol::Outcome> last_client_reading_;
-  std::vector<std::shared_ptr<boost::asio::steady_timer>> reading_waiters_;
+  WaitList reading_waiters_{executor_};
   double angles_rate_hz_ = 0.0;
   std::shared_ptr<boost::asio::steady_timer> angles_timer_;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);

@@ -1,0 +1,38 @@
+// SPDX-License-Identifier: Apache-2.0
+// Coroutines waiting for one thing to happen (a stop, a stream reading, a
+// client's reading of the angles), all woken together by notify_all().
+//
+// One timer that never expires: each waiter is an async_wait on it, and
+// notify_all() cancels them all at once. A waiter that starts waiting after
+// a notify_all() waits for the next one. (A timer per waiter, made with
+// make_shared and kept in a vector, cost 1.1k instructions per
+// instrument.angles call that met a reading in flight, callgrind.)
+#pragma once
+
+#include <boost/asio/any_io_executor.hpp>
+#include <boost/asio/as_tuple.hpp>
+#include <boost/asio/awaitable.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/use_awaitable.hpp>
+
+namespace tachy::app {
+
+class WaitList {
+ public:
+  explicit WaitList(const boost::asio::any_io_executor& executor)
+      : timer_(executor, boost::asio::steady_timer::time_point::max()) {}
+
+  /// Returns after the next notify_all(), or when the list is destroyed.
+  /// Touches nothing of the list once woken, so the owner may be gone by then;
+  /// callers check their own liveness after it.
+  boost::asio::awaitable<void> wait() {
+    co_await timer_.async_wait(boost::asio::as_tuple(boost::asio::use_awaitable));
+  }
+
+  void notify_all() { timer_.cancel(); }
+
+ private:
+  boost::asio::steady_timer timer_;
+};
+
+}  // namespace tachy::app
