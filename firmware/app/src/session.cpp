@@ -123,7 +123,7 @@ asio::awaitable<void> Session::write_loop() {
     if (queue_.empty()) {
       close_if_drained();
       if (closed_) co_return;
-      write_signal_.expires_at(asio::steady_timer::time_point::max());
+      // The signal never expires (constructed so): cancel_one() wakes it.
       co_await write_signal_.async_wait(asio::as_tuple(asio::use_awaitable));
       continue;
     }
@@ -258,7 +258,6 @@ asio::awaitable<void> Session::request_worker() {
   auto self = shared_from_this();
   while (!closed_) {
     if (pending_.empty()) {
-      pending_signal_.expires_at(asio::steady_timer::time_point::max());
       co_await pending_signal_.async_wait(asio::as_tuple(asio::use_awaitable));
       continue;
     }
