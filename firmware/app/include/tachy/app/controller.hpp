@@ -22,9 +22,9 @@
 #include <vector>
 
 #include "tachy/app/event_bus.hpp"
-#include "tachy/app/wait_list.hpp"
 #include "tachy/app/job_context.hpp"
 #include "tachy/app/scan_job.hpp"
+#include "tachy/app/wait_list.hpp"
 #include "tachy/core/job_table.hpp"
 #include "tachy/core/journal_record.hpp"
 #include "tachy/core/pointing_cost.hpp"
