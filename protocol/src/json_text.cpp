@@ -101,22 +101,17 @@ constexpr std::string_view kLoneSurrogate = "a \\u escape of a lone UTF-16 surro
 /// Builds the document from the reader's events. Pointers in open_ stay
 /// valid: an open container is always the last thing added to its parent,
 /// and nothing is added to the parent until it closes.
-class DocumentBuilder {
+class DocumentBuilder : public rapidjson::BaseReaderHandler<rapidjson::UTF8<>, DocumentBuilder> {
  public:
-  using Ch = char;
   using SizeType = rapidjson::SizeType;
 
   explicit DocumentBuilder(json& root) : root_(root) {}
 
+  // With kParseNumbersAsStringsFlag numbers come only as RawNumber; the base
+  // sends the typed number events, never sent, here.
+  bool Default() { return stop("a number event the reader was told not to send"); }
   bool Null() { return place(nullptr); }
   bool Bool(bool value) { return place(value); }
-  // Only RawNumber is called with kParseNumbersAsStringsFlag; the others
-  // complete the handler concept.
-  bool Int(int value) { return place(value); }
-  bool Uint(unsigned value) { return place(value); }
-  bool Int64(std::int64_t value) { return place(value); }
-  bool Uint64(std::uint64_t value) { return place(value); }
-  bool Double(double value) { return place(value); }
   bool RawNumber(const Ch* text, SizeType length, bool /*copy*/) {
     json value;
     if (auto problem = convert_number(std::string_view(text, length), value)) return stop(std::move(*problem));
@@ -201,23 +196,18 @@ class DocumentBuilder {
 /// anything the reader or the document builder refuses. The caller then
 /// reads the line the general way, which says what is wrong, so this path
 /// decides nothing that path would decide differently.
-class RequestReader {
+class RequestReader : public rapidjson::BaseReaderHandler<rapidjson::UTF8<>, RequestReader> {
  public:
-  using Ch = char;
   using SizeType = rapidjson::SizeType;
 
   explicit RequestReader(Request& request) : request_(request), params_(request.params) {}
 
+  bool Default() { return false; }  // the typed number events, never sent (see DocumentBuilder)
   bool Null() {
     if (in_params()) return params_.Null();
     return id_value(nullptr);
   }
   bool Bool(bool value) { return in_params() && params_.Bool(value); }  // no envelope member is a boolean
-  bool Int(int value) { return in_params() && params_.Int(value); }
-  bool Uint(unsigned value) { return in_params() && params_.Uint(value); }
-  bool Int64(std::int64_t value) { return in_params() && params_.Int64(value); }
-  bool Uint64(std::uint64_t value) { return in_params() && params_.Uint64(value); }
-  bool Double(double value) { return in_params() && params_.Double(value); }
   bool RawNumber(const Ch* text, SizeType length, bool copy) {
     if (in_params()) return params_.RawNumber(text, length, copy);
     json value;

@@ -40,8 +40,9 @@ struct JsonTextResult {
 /// "jsonrpc": "2.0", a string "method", optionally an "id" (string, number or
 /// null) and "params" (object or array), and nothing else, with no name
 /// repeated in any object. Otherwise nullopt, and the caller reads the line
-/// with parse_json_text to say what it is. The fast path for the requests
-/// nearly every line is: no document for the envelope, one pass.
+/// with parse_json_text to say what it is. Nearly every line is such a
+/// request, so this is the fast path: one pass, no document for the envelope.
+/// The same caller duties as parse_json_text.
 [[nodiscard]] std::optional<Request> read_plain_request(std::string_view text);
 
 }  // namespace tachy::protocol::detail
