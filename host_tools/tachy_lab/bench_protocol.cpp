@@ -34,6 +34,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <pthread.h>
 #include <unistd.h>
 #include <vector>
 
@@ -53,11 +54,14 @@ constexpr auto kRunTimeout = std::chrono::seconds(120);
 /// A server on its own thread and io_context; stopped and joined on destruction.
 class ServerThread {
  public:
+  /// `name` names the thread (at most 15 characters), so a profiler's
+  /// per-thread figures say which server they are.
   template <typename Start>
-  explicit ServerThread(Start start) {
+  ServerThread(const char* name, Start start) {
     std::promise<std::uint16_t> port;
     auto ready = port.get_future();
-    thread_ = std::thread([this, start, &port] {
+    thread_ = std::thread([this, name, start, &port] {
+      ::pthread_setname_np(::pthread_self(), name);
       try {
         port.set_value(start(io_));
       } catch (...) {
@@ -210,7 +214,7 @@ void bench_protocol(BenchReport& report, const BenchSettings& settings) {
       std::filesystem::temp_directory_path() / fmt::format("tachy-bench-{}", ::getpid());
   std::unique_ptr<app::Daemon> daemon;
   {
-    ServerThread tachyd([&](asio::io_context& io) -> std::uint16_t {
+    ServerThread tachyd("tachyd", [&](asio::io_context& io) -> std::uint16_t {
       app::DaemonOptions options;
       options.listen = {"127.0.0.1", 0};
       options.journal_dir = journal.string();
@@ -236,7 +240,7 @@ void bench_protocol(BenchReport& report, const BenchSettings& settings) {
         daemon.reset();
       }
     } stop_daemon{tachyd, daemon};
-    ServerThread responder([](asio::io_context& io) -> std::uint16_t {
+    ServerThread responder("responder", [](asio::io_context& io) -> std::uint16_t {
       auto acceptor = std::make_shared<tcp::acceptor>(io, tcp::endpoint{asio::ip::make_address("127.0.0.1"), 0});
       asio::co_spawn(io, accept_lines(acceptor), asio::detached);
       return acceptor->local_endpoint().port();

@@ -4,9 +4,10 @@
 // still under way (PROTOCOL.md §2.4, §5.4). Paced virtual time (time scale 1),
 // so that readings and moves take real time and the races really happen.
 //
-// These two cases pin down the controller fix the lead lands in
-// controller.cpp (Controller::settle); they fail on a controller that still
-// answers busy in those windows.
+// The first two cases pin down Controller::settle (controller.cpp); they
+// fail on a controller that still answers busy in those windows. The last
+// pins down the bound on how long a session of a busy daemon waits before
+// its next read (Session::read_loop).
 #include <doctest/doctest.h>
 
 #include <atomic>
@@ -29,6 +30,28 @@ app::DaemonOptions paced() {
   app::DaemonOptions options;
   options.time_scale = 1.0;
   return options;
+}
+
+/// Polls system.status until the instrument is moving (at most 2.5 s).
+void wait_until_moving(protocol_client::Client& observer) {
+  std::string state;
+  for (int i = 0; i < 500 && state != "moving"; ++i) {
+    state = expect_ok(observer.call("system.status"))["state"].get<std::string>();
+    if (state != "moving") std::this_thread::sleep_for(5ms);
+  }
+  REQUIRE(state == "moving");
+}
+
+/// Reads lines until `count` replies with an id arrived, keyed by id.
+std::map<int, nlohmann::json> read_replies(protocol_client::Client& client, std::size_t count) {
+  std::map<int, nlohmann::json> replies;
+  while (replies.size() < count) {
+    const auto line = client.read_line(10s);
+    REQUIRE(std::holds_alternative<std::string>(line));
+    const auto reply = nlohmann::json::parse(std::get<std::string>(line));
+    if (reply.contains("id")) replies[reply["id"].get<int>()] = reply;
+  }
+  return replies;
 }
 
 }  // namespace
@@ -61,20 +84,9 @@ TEST_CASE("a request queued behind instrument.stop runs after the stop instead o
   // A long move, and a reading queued behind it on the same connection.
   REQUIRE_FALSE(client->send_line(R"({"jsonrpc":"2.0","id":2,"method":"instrument.move","params":{"hz":3.0,"v":1.2}})"));
   REQUIRE_FALSE(client->send_line(R"({"jsonrpc":"2.0","id":3,"method":"instrument.angles"})"));
-  std::string state;
-  for (int i = 0; i < 500 && state != "moving"; ++i) {
-    state = expect_ok(observer->call("system.status"))["state"].get<std::string>();
-    if (state != "moving") std::this_thread::sleep_for(5ms);
-  }
-  REQUIRE(state == "moving");
+  wait_until_moving(*observer);
   REQUIRE_FALSE(client->send_line(R"({"jsonrpc":"2.0","id":4,"method":"instrument.stop"})"));
-  std::map<int, nlohmann::json> replies;
-  while (replies.size() < 3) {
-    const auto line = client->read_line(10s);
-    REQUIRE(std::holds_alternative<std::string>(line));
-    const auto reply = nlohmann::json::parse(std::get<std::string>(line));
-    if (reply.contains("id")) replies[reply["id"].get<int>()] = reply;
-  }
+  auto replies = read_replies(*client, 3);
   CHECK(replies[2]["error"]["data"]["code"] == "cancelled");
   CHECK(replies[4]["result"]["state"] == "idle");
   CAPTURE(replies[3].dump());
@@ -108,4 +120,65 @@ TEST_CASE("instrument.angles from many clients at once: each gets a reading, non
   CHECK(busy == 0);
   CHECK(other == 0);
   CHECK(ok == kClients * kCalls);
+}
+
+TEST_CASE("on a daemon busy with many clients, pipelined lines and a stop during a move are read at once") {
+  // Sessions on a busy daemon let other sessions' work run before their
+  // next read (Session::read_loop); that wait is bounded, so a line that
+  // arrives while a long request is in flight is still read promptly.
+  DaemonFixture daemon(paced());
+  std::atomic<bool> done{false};
+  std::atomic<int> load_calls{0}, load_failures{0};
+  // Sixteen clients calling system.ping back to back keep the daemon busy
+  // without touching the instrument, so the move below is the only
+  // operation on it.
+  std::vector<std::thread> load;
+  struct JoinLoad {
+    std::atomic<bool>& done;
+    std::vector<std::thread>& load;
+    ~JoinLoad() {
+      done = true;
+      for (auto& t : load) t.join();
+    }
+  } join_load{done, load};
+  for (int i = 0; i < 16; ++i) {
+    load.emplace_back([&daemon, &done, &load_calls, &load_failures] {
+      auto c = daemon.connect();
+      while (!done) {
+        ++load_calls;
+        if (!std::holds_alternative<nlohmann::json>(c->call("system.ping"))) ++load_failures;
+      }
+    });
+  }
+  auto client = daemon.connect();
+  auto observer = daemon.connect();
+
+  // Twenty readings in one write: twenty answers, in order.
+  std::string lines;
+  for (int id = 1; id <= 20; ++id) {
+    lines += R"({"jsonrpc":"2.0","id":)" + std::to_string(id) + R"(,"method":"instrument.angles"})" "\n";
+  }
+  REQUIRE_FALSE(client->send_raw_chunk(lines));
+  for (int id = 1; id <= 20; ++id) {
+    const auto line = client->read_line(10s);
+    REQUIRE(std::holds_alternative<std::string>(line));
+    const auto reply = nlohmann::json::parse(std::get<std::string>(line));
+    CHECK(reply["id"] == id);
+    CHECK(reply.contains("result"));
+  }
+
+  expect_ok(client->call("control.acquire"));
+  REQUIRE_FALSE(client->send_line(R"({"jsonrpc":"2.0","id":30,"method":"instrument.move","params":{"hz":3.0,"v":1.2}})"));
+  wait_until_moving(*observer);
+  const auto stop_sent = std::chrono::steady_clock::now();
+  REQUIRE_FALSE(client->send_line(R"({"jsonrpc":"2.0","id":31,"method":"instrument.stop"})"));
+  auto replies = read_replies(*client, 2);
+  const auto stop_took = std::chrono::steady_clock::now() - stop_sent;
+  CHECK(load_calls > 100);
+  CHECK(replies[30]["error"]["data"]["code"] == "cancelled");
+  CHECK(replies[31]["result"]["state"] == "idle");
+  // The move alone would take seconds; a stop read at once ends it in a
+  // few milliseconds (the bound leaves room for a loaded test machine).
+  CHECK(stop_took < 500ms);
+  CHECK(load_failures == 0);
 }

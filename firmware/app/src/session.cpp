@@ -64,6 +64,7 @@ void Session::close() {
 }
 
 void Session::enqueue(std::string line) {
+  ++lines_sent_;
   line.push_back('\n');
   if (direct_writes_ && !writing_ && queue_.empty()) {
     // Nothing is ahead of this line, so it may go to the kernel at once,
@@ -171,12 +172,42 @@ asio::awaitable<void> Session::idle_watchdog() {
   }
 }
 
+namespace {
+/// Passes of the io_context's queue a session on a busy server lets go by
+/// before its next read (see read_loop).
+constexpr int kMaxPassesBeforeRead = 4;
+}  // namespace
+
 asio::awaitable<void> Session::read_loop() {
   auto self = shared_from_this();
   std::array<char, 16 * 1024> buffer{};
   std::vector<protocol::FramerEvent> events;
+  bool crowded = false;  // other sessions brought input while this one waited for its own
   while (!closed_) {
+    if (crowded) {
+      // Asio tries a read at once before it waits for readiness, and a
+      // client that keeps one request in flight has sent nothing yet right
+      // after its answer went out (or while it is still being produced):
+      // that try finds nothing, a system call wasted (1.1 us on a VM, more
+      // than a pass here costs). With other sessions busy, letting their
+      // queued work run first gives the client that time: until the answer
+      // is out and one more pass went by, at most a few passes, so a line
+      // sent during a long request is still read at once. Alone, a session
+      // reads at once: a pass of an otherwise empty queue costs a system
+      // call itself (docs/results.md, "a read that finds the request").
+      std::uint64_t sent = lines_sent_;
+      for (int pass = 0; pass < kMaxPassesBeforeRead; ++pass) {
+        co_await asio::post(socket_.get_executor(), asio::use_awaitable);
+        if (closed_) co_return;
+        const bool answered_meanwhile = lines_sent_ != sent;
+        sent = lines_sent_;
+        if (in_flight_ == 0 && !answered_meanwhile) break;
+      }
+    }
+    const std::uint64_t reads_before = server_.reads_completed();
     auto [ec, n] = co_await socket_.async_read_some(asio::buffer(buffer), asio::as_tuple(asio::use_awaitable));
+    crowded = server_.reads_completed() != reads_before;
+    server_.count_read();
     if (ec == asio::error::eof) {
       // The client will send nothing more; answer what it sent (a last line
       // without its newline included), then close.

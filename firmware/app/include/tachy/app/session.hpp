@@ -98,6 +98,7 @@ class Session final : public std::enable_shared_from_this<Session>, public Event
   protocol::LineFramer framer_;
   std::deque<std::string> queue_;
   std::size_t queued_bytes_ = 0;
+  std::uint64_t lines_sent_ = 0;  ///< lines given to enqueue()
   bool writing_ = false;        ///< the writer has a batch in flight
   bool direct_writes_ = false;  ///< the socket is non-blocking: enqueue() may write itself
   boost::asio::steady_timer write_signal_;
