@@ -267,6 +267,14 @@ void bench_protocol(BenchReport& report, const BenchSettings& settings) {
                     base.throughput(), what, std::nullopt, true});
         report.note(fmt::format("protocol.{}.{}.ok_answers", key, suffix), got.latencies_s.size());
         report.note(fmt::format("protocol.{}.{}.error_answers", key, suffix), got.errors);
+        // The shape of the tail, for tachyd and the baseline: one stall of
+        // the machine shows as a high p99.9 and max, a slow path as a high p90.
+        for (const auto& [run, what_ran] : {std::pair{&got, "tachyd"}, std::pair{&base, "baseline"}}) {
+          report.note(fmt::format("protocol.{}.{}.{}.tail_us", key, suffix, what_ran),
+                      nlohmann::json{{"p90", run->percentile(0.90) * 1e6},
+                                     {"p99.9", run->percentile(0.999) * 1e6},
+                                     {"max", run->latencies_s.back() * 1e6}});
+        }
       }
       const RunResult base = run_clients(responder.port(), method, 64, paced_each_of_64, kPacedPeriod);
       const RunResult got = run_clients(tachyd.port(), method, 64, paced_each_of_64, kPacedPeriod);

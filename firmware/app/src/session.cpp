@@ -28,7 +28,8 @@ Session::Session(asio::ip::tcp::socket socket, Server& server, std::uint64_t id)
       write_signal_(socket_.get_executor(), asio::steady_timer::time_point::max()),
       idle_timer_(socket_.get_executor()),
       last_received_(std::chrono::steady_clock::now()),
-      pending_signal_(socket_.get_executor(), asio::steady_timer::time_point::max()) {
+      pending_signal_(socket_.get_executor(), asio::steady_timer::time_point::max()),
+      answer_signal_(socket_.get_executor()) {
   boost::system::error_code ec;
   const auto endpoint = socket_.remote_endpoint(ec);
   peer_ = ec ? std::string{"?"} : fmt::format("{}:{}", endpoint.address().to_string(), endpoint.port());
@@ -59,12 +60,18 @@ void Session::close() {
   socket_.close(ignored);
   write_signal_.cancel();
   pending_signal_.cancel();
+  answer_signal_.cancel();
   idle_timer_.cancel();
   server_.on_session_closed(*this);
 }
 
 void Session::enqueue(std::string line) {
-  ++lines_sent_;
+  if (awaiting_answer_) {
+    // The read loop waits for this (see read_loop); its wake-up runs after
+    // the work queued by now.
+    awaiting_answer_ = false;
+    answer_signal_.cancel();
+  }
   line.push_back('\n');
   if (direct_writes_ && !writing_ && queue_.empty()) {
     // Nothing is ahead of this line, so it may go to the kernel at once,
@@ -173,9 +180,10 @@ asio::awaitable<void> Session::idle_watchdog() {
 }
 
 namespace {
-/// Passes of the io_context's queue a session on a busy server lets go by
-/// before its next read (see read_loop).
-constexpr int kMaxPassesBeforeRead = 4;
+/// How long a session of a busy daemon waits for the answer in flight
+/// before its next read (see read_loop): well above the time an answer
+/// takes under load, well below what a client would notice.
+constexpr auto kMaxWaitForAnswer = std::chrono::milliseconds(2);
 }  // namespace
 
 asio::awaitable<void> Session::read_loop() {
@@ -188,21 +196,24 @@ asio::awaitable<void> Session::read_loop() {
       // Asio tries a read at once before it waits for readiness, and a
       // client that keeps one request in flight has sent nothing yet right
       // after its answer went out (or while it is still being produced):
-      // that try finds nothing, a system call wasted (1.1 us on a VM, more
-      // than a pass here costs). With other sessions busy, letting their
-      // queued work run first gives the client that time: until the answer
-      // is out and one more pass went by, at most a few passes, so a line
-      // sent during a long request is still read at once. Alone, a session
-      // reads at once: a pass of an otherwise empty queue costs a system
-      // call itself (docs/results.md, "a read that finds the request").
-      std::uint64_t sent = lines_sent_;
-      for (int pass = 0; pass < kMaxPassesBeforeRead; ++pass) {
+      // that try finds nothing, a system call wasted (1.1 us on a VM). With
+      // other sessions busy, the read starts only after the work queued
+      // behind the answer has run, which gives the client that time: one
+      // pass of the queue, or, with a request in flight, the wake-up that
+      // sending its answer posts (enqueue()). The wait for the answer is
+      // bounded, so a line sent during a long request is still read at
+      // once. Alone, a session reads at once: a pass of an otherwise empty
+      // queue costs a system call itself (docs/results.md, "a read that
+      // finds the request").
+      if (in_flight_ > 0) {
+        answer_signal_.expires_after(kMaxWaitForAnswer);
+        awaiting_answer_ = true;
+        co_await answer_signal_.async_wait(asio::as_tuple(asio::use_awaitable));
+        awaiting_answer_ = false;
+      } else {
         co_await asio::post(socket_.get_executor(), asio::use_awaitable);
-        if (closed_) co_return;
-        const bool answered_meanwhile = lines_sent_ != sent;
-        sent = lines_sent_;
-        if (in_flight_ == 0 && !answered_meanwhile) break;
       }
+      if (closed_) co_return;
     }
     const std::uint64_t reads_before = server_.reads_completed();
     auto [ec, n] = co_await socket_.async_read_some(asio::buffer(buffer), asio::as_tuple(asio::use_awaitable));

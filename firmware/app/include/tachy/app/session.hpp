@@ -98,7 +98,6 @@ class Session final : public std::enable_shared_from_this<Session>, public Event
   protocol::LineFramer framer_;
   std::deque<std::string> queue_;
   std::size_t queued_bytes_ = 0;
-  std::uint64_t lines_sent_ = 0;  ///< lines given to enqueue()
   bool writing_ = false;        ///< the writer has a batch in flight
   bool direct_writes_ = false;  ///< the socket is non-blocking: enqueue() may write itself
   boost::asio::steady_timer write_signal_;
@@ -107,6 +106,9 @@ class Session final : public std::enable_shared_from_this<Session>, public Event
   std::size_t in_flight_ = 0;  ///< requests queued or running
   std::deque<protocol::ParsedLine> pending_;  ///< waiting for the in-order worker
   boost::asio::steady_timer pending_signal_;
+  /// The read loop waits on it for an answer in flight (busy daemon only).
+  boost::asio::steady_timer answer_signal_;
+  bool awaiting_answer_ = false;
   bool input_closed_ = false;
   bool authenticated_ = false;
   bool closed_ = false;
