@@ -184,13 +184,20 @@ namespace {
 /// before its next read (see read_loop): well above the time an answer
 /// takes under load, well below what a client would notice.
 constexpr auto kMaxWaitForAnswer = std::chrono::milliseconds(2);
+/// A client whose next line came within this of the read starting keeps its
+/// requests back to back; one slower (a terminal polling at 50 Hz) finds a
+/// read waiting anyway, and deferring it would only add a pass (see read_loop).
+constexpr auto kQuickClient = std::chrono::milliseconds(2);
 }  // namespace
 
 asio::awaitable<void> Session::read_loop() {
   auto self = shared_from_this();
   std::array<char, 16 * 1024> buffer{};
   std::vector<protocol::FramerEvent> events;
-  bool crowded = false;  // other sessions brought input while this one waited for its own
+  // Other sessions brought input while this one waited for its own, and its
+  // client sent within kQuickClient: one that keeps a request in flight back
+  // to back, whose next line a deferred read will find.
+  bool crowded = false;
   while (!closed_) {
     if (crowded) {
       // Asio tries a read at once before it waits for readiness, and a
@@ -202,9 +209,10 @@ asio::awaitable<void> Session::read_loop() {
       // pass of the queue, or, with a request in flight, the wake-up that
       // sending its answer posts (enqueue()). The wait for the answer is
       // bounded, so a line sent during a long request is still read at
-      // once. Alone, a session reads at once: a pass of an otherwise empty
-      // queue costs a system call itself (docs/results.md, "a read that
-      // finds the request").
+      // once. Alone, or with a slow client, a session reads at once: a pass
+      // of an otherwise empty queue costs a system call itself, and a timer
+      // that is the earliest costs one to arm (docs/results.md, "a read
+      // that finds the request").
       if (in_flight_ > 0) {
         answer_signal_.expires_after(kMaxWaitForAnswer);
         awaiting_answer_ = true;
@@ -216,8 +224,10 @@ asio::awaitable<void> Session::read_loop() {
       if (closed_) co_return;
     }
     const std::uint64_t reads_before = server_.reads_completed();
+    const auto read_started = std::chrono::steady_clock::now();
     auto [ec, n] = co_await socket_.async_read_some(asio::buffer(buffer), asio::as_tuple(asio::use_awaitable));
-    crowded = server_.reads_completed() != reads_before;
+    const auto read_done = std::chrono::steady_clock::now();
+    crowded = server_.reads_completed() != reads_before && read_done - read_started < kQuickClient;
     server_.count_read();
     if (ec == asio::error::eof) {
       // The client will send nothing more; answer what it sent (a last line
@@ -233,7 +243,7 @@ asio::awaitable<void> Session::read_loop() {
       close();
       co_return;
     }
-    last_received_ = std::chrono::steady_clock::now();
+    last_received_ = read_done;
     events.clear();
     framer_.feed(std::string_view(buffer.data(), n), events);
     for (auto& event : events) {
