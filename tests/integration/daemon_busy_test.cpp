@@ -32,14 +32,9 @@ app::DaemonOptions paced() {
   return options;
 }
 
-/// Polls system.status until the instrument is moving (at most 2.5 s).
+/// Waits until the instrument is moving (at most 2.5 s).
 void wait_until_moving(protocol_client::Client& observer) {
-  std::string state;
-  for (int i = 0; i < 500 && state != "moving"; ++i) {
-    state = expect_ok(observer.call("system.status"))["state"].get<std::string>();
-    if (state != "moving") std::this_thread::sleep_for(5ms);
-  }
-  REQUIRE(state == "moving");
+  REQUIRE(testing::poll_state(observer, "moving", 500, 5ms) == "moving");
 }
 
 /// Reads lines until `count` replies with an id arrived, keyed by id.

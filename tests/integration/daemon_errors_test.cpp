@@ -27,14 +27,7 @@ protocol_client::CallError expect_error(const protocol_client::CallResult& r) {
 
 /// Polls system.status until the machine is idle again (faults stop the
 /// motors first; a lost link waits for the once-a-second probe).
-std::string wait_for_idle(protocol_client::Client& client) {
-  std::string state;
-  for (int i = 0; i < 500 && state != "idle"; ++i) {
-    state = expect_ok(client.call("system.status"))["state"].get<std::string>();
-    if (state != "idle") std::this_thread::sleep_for(10ms);
-  }
-  return state;
-}
+std::string wait_for_idle(protocol_client::Client& client) { return testing::poll_state(client, "idle", 500, 10ms); }
 
 struct HalCase {
   hal::ErrorCode hal_code;

@@ -142,11 +142,7 @@ TEST_CASE("a job whose instrument stops answering fails with instrument_timeout 
   const auto kept = result["points"].size();
   CHECK(kept >= 2);
   CHECK(expect_ok(client->call("journal.list"))["records"].size() == kept);
-  std::string state;
-  for (int i = 0; i < 500 && state != "idle"; ++i) {
-    state = expect_ok(client->call("system.status"))["state"].get<std::string>();
-    if (state != "idle") std::this_thread::sleep_for(10ms);
-  }
+  const std::string state = testing::poll_state(*client, "idle", 500, 10ms);
   CHECK(state == "idle");
 }
 

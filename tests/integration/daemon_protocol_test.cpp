@@ -136,11 +136,7 @@ TEST_CASE("an instrument that stops answering ends in instrument_timeout and the
   expect_ok(client->call("sim.fault", {{"fault", "stop_answering"}}));
   CHECK(error_code_of(client->call("instrument.measure")) == "instrument_timeout");
   expect_ok(client->call("sim.fault", {{"fault", "none"}}));
-  std::string state;
-  for (int i = 0; i < 100 && state != "idle"; ++i) {
-    state = expect_ok(client->call("system.status"))["state"].get<std::string>();
-    if (state != "idle") std::this_thread::sleep_for(10ms);
-  }
+  const std::string state = testing::poll_state(*client, "idle", 100, 10ms);
   CHECK(state == "idle");
   CHECK(expect_ok(client->call("instrument.measure"))["d"].get<double>() > 0.0);
 }
@@ -171,11 +167,7 @@ TEST_CASE("after link_down the controller waits for the link and recovers by its
   CHECK(error_code_of(client->call("instrument.angles")) == "link_down");
   expect_ok(client->call("sim.fault", {{"fault", "none"}}));
   // The link probe runs once a second.
-  std::string state;
-  for (int i = 0; i < 400 && state != "idle"; ++i) {
-    state = expect_ok(client->call("system.status"))["state"].get<std::string>();
-    if (state != "idle") std::this_thread::sleep_for(10ms);
-  }
+  const std::string state = testing::poll_state(*client, "idle", 400, 10ms);
   CHECK(state == "idle");
   CHECK(expect_ok(client->call("instrument.measure"))["d"].get<double>() > 0.0);
 }

@@ -103,4 +103,16 @@ inline nlohmann::json wait_for_job_end(protocol_client::Client& client, std::uin
   throw std::runtime_error("job " + std::to_string(job_id) + " did not end");
 }
 
+/// Polls system.status until the machine's state is `wanted`, at most
+/// `max_polls` times `interval` apart; returns the last state seen.
+inline std::string poll_state(protocol_client::Client& client, const std::string& wanted, int max_polls,
+                              std::chrono::milliseconds interval) {
+  std::string state;
+  for (int i = 0; i < max_polls && state != wanted; ++i) {
+    state = expect_ok(client.call("system.status"))["state"].get<std::string>();
+    if (state != wanted) std::this_thread::sleep_for(interval);
+  }
+  return state;
+}
+
 }  // namespace tachy::testing
