@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
   }
   const auto& options = std::get<DaemonOptions>(parsed);
 
-  boost::asio::io_context io;
+  boost::asio::io_context io(kDaemonConcurrencyHint);
   auto created = Daemon::create(io, options);
   if (auto* error = std::get_if<std::string>(&created)) {
     log_error("{}", *error);

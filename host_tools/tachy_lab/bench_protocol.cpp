@@ -51,7 +51,8 @@ using Clock = std::chrono::steady_clock;
 constexpr std::size_t kWarmupRequests = 5;  // per client, not recorded (connection set-up, first allocations)
 constexpr auto kRunTimeout = std::chrono::seconds(120);
 
-/// A server on its own thread and io_context; stopped and joined on destruction.
+/// A server on its own thread and io_context (with tachyd's concurrency
+/// hint, for the baseline too); stopped and joined on destruction.
 class ServerThread {
  public:
   /// `name` names the thread (at most 15 characters), so a profiler's
@@ -89,7 +90,7 @@ class ServerThread {
   asio::io_context& io() { return io_; }
 
  private:
-  asio::io_context io_;
+  asio::io_context io_{app::kDaemonConcurrencyHint};
   std::thread thread_;
   std::uint16_t port_ = 0;
 };

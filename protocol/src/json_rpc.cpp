@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include <cstring>
 #include <stdexcept>
 #include <utility>
 
@@ -26,12 +27,25 @@ std::string quoted(const json& value) {
   return truncate_utf8(serialise(value), kMaxQuotedBytes);
 }
 
+/// True for the common line, which no check of prescan() can fail: no NUL
+/// byte, and no more '[' and '{' in all than the depth limit (the depth never
+/// exceeds the openers seen, strings or not). Two passes the compiler and
+/// libc vectorise instead of the string-aware one: 0.55k instructions less
+/// per 50-byte request (callgrind).
+bool clearly_within_limits(std::string_view text, std::size_t max_depth) {
+  if (std::memchr(text.data(), '\0', text.size()) != nullptr) return false;
+  std::size_t openers = 0;
+  for (const char c : text) openers += static_cast<std::size_t>((c == '{') | (c == '['));
+  return openers <= max_depth;
+}
+
 /// Checks what the JSON reader does not: nesting depth, so that no deep
 /// structure is ever built (and the reader, which recurses per level, stays
 /// shallow), and NUL bytes, which it treats as end of input (so
 /// "{}\0garbage" would otherwise be accepted). String contents are
 /// skipped, escapes included, so brackets inside strings do not count.
 std::optional<std::string> prescan(std::string_view text, std::size_t max_depth) {
+  if (clearly_within_limits(text, max_depth)) return std::nullopt;
   std::size_t depth = 0;
   bool in_string = false;
   bool escaped = false;
@@ -280,9 +294,22 @@ json make_error(const json& id, const RpcFailure& failure) {
   return json{{"jsonrpc", kVersion}, {"error", std::move(error)}, {"id", id}};
 }
 
+std::shared_ptr<const SharedResult> share_result(json value) {
+  auto shared = std::make_shared<SharedResult>();
+  shared->text = serialise(value);
+  shared->value = std::move(value);
+  return shared;
+}
+
+const json* result_value(const Outcome& outcome) noexcept {
+  if (const auto* value = std::get_if<json>(&outcome)) return value;
+  if (const auto* shared = std::get_if<std::shared_ptr<const SharedResult>>(&outcome)) return &(*shared)->value;
+  return nullptr;
+}
+
 json make_response(const json& id, const Outcome& outcome) {
   if (const auto* failure = std::get_if<RpcFailure>(&outcome)) return make_error(id, *failure);
-  return make_result(id, std::get<json>(outcome));
+  return make_result(id, *result_value(outcome));
 }
 
 std::string serialise_response(const json& id, const Outcome& outcome) {
@@ -295,7 +322,11 @@ std::string serialise_response(const json& id, const Outcome& outcome) {
   writer.start().append(kHead);
   writer.write(id);
   writer.text().append(kMiddle);
-  writer.write(std::get<json>(outcome));
+  if (const auto* shared = std::get_if<std::shared_ptr<const SharedResult>>(&outcome)) {
+    writer.text().append((*shared)->text);
+  } else {
+    writer.write(std::get<json>(outcome));
+  }
   writer.text().push_back('}');
   return writer.finish();
 }

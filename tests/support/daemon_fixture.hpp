@@ -68,7 +68,7 @@ class DaemonFixture {
   }
 
  private:
-  boost::asio::io_context io_;
+  boost::asio::io_context io_{app::kDaemonConcurrencyHint};  // as tachyd runs it
   std::unique_ptr<app::Daemon> daemon_;
   std::uint16_t port_ = 0;
   std::thread thread_;

@@ -109,7 +109,7 @@ asio::awaitable<Outcome> Controller::info() {
   // the instrument is free, and answer from the cache afterwards (so info
   // works during jobs without competing for the instrument).
   if (!cached_info_) {
-    co_await settle();
+    if (!settled()) co_await settle();
     if (!std::holds_alternative<core::Idle>(state_)) {
       co_return RpcFailure::app(AppError::busy, "the instrument identity is read once it is idle",
                                 {{"state", core::state_name(state_)}});
@@ -134,7 +134,7 @@ asio::awaitable<Outcome> Controller::info() {
 }
 
 asio::awaitable<Outcome> Controller::angles() {
-  co_await settle();
+  if (!settled()) co_await settle();
   // The instrument gives one reading at a time. A call that meets another
   // client's reading in flight gets that reading (taken after it asked)
   // instead of busy, so many clients can poll the angles at once.
@@ -147,6 +147,8 @@ asio::awaitable<Outcome> Controller::angles() {
   client_reading_ = true;
   auto reading = co_await read_angles();
   client_reading_ = false;
+  // Written once for this caller and the waiters that share it.
+  if (auto* value = std::get_if<nlohmann::json>(&reading)) reading = protocol::share_result(std::move(*value));
   last_client_reading_ = reading;
   reading_waiters_.notify_all();
   co_return reading;
@@ -165,7 +167,7 @@ asio::awaitable<Outcome> Controller::read_angles() {
 }
 
 asio::awaitable<Outcome> Controller::move(double hz_rad, double v_rad) {
-  co_await settle();
+  if (!settled()) co_await settle();
   if (auto rejected = submit(core::MoveRequested{hz_rad, v_rad})) co_return *rejected;
   auto result = co_await call_move_to(instrument_, hz_rad, v_rad, config_.deadlines.move);
   if (!result) {
@@ -181,7 +183,7 @@ asio::awaitable<Outcome> Controller::move(double hz_rad, double v_rad) {
 }
 
 asio::awaitable<Outcome> Controller::measure(hal::EdmMode mode) {
-  co_await settle();
+  if (!settled()) co_await settle();
   if (auto rejected = submit(core::OperationRequested{"measure"})) co_return *rejected;
   auto result = co_await call_measure(instrument_, mode, config_.deadlines.measure);
   if (!result) {
@@ -196,7 +198,7 @@ asio::awaitable<Outcome> Controller::measure(hal::EdmMode mode) {
 }
 
 asio::awaitable<Outcome> Controller::laser(bool on) {
-  co_await settle();
+  if (!settled()) co_await settle();
   if (auto rejected = submit(core::OperationRequested{"laser"})) co_return *rejected;
   auto result = co_await call_laser(instrument_, on, config_.deadlines.query);
   if (!result) {
@@ -208,7 +210,7 @@ asio::awaitable<Outcome> Controller::laser(bool on) {
 }
 
 asio::awaitable<std::variant<hal::CameraImage, RpcFailure>> Controller::capture() {
-  co_await settle();
+  if (!settled()) co_await settle();
   if (auto rejected = submit(core::OperationRequested{"capture"})) co_return *rejected;
   auto result = co_await call_capture(instrument_, config_.deadlines.capture);
   if (!result) {

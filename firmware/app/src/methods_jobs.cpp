@@ -75,7 +75,7 @@ asio::awaitable<std::variant<core::Direction, RpcFailure>> current_pointing(Cont
   if (auto last = controller.last_pointing()) co_return *last;
   auto reading = co_await controller.angles();
   if (auto* failure = std::get_if<RpcFailure>(&reading)) co_return std::move(*failure);
-  const auto& a = std::get<nlohmann::json>(reading);
+  const auto& a = *protocol::result_value(reading);
   co_return core::Direction{a["hz"].get<double>(), a["v"].get<double>()};
 }
 

@@ -469,6 +469,24 @@ TEST_CASE("serialise_response writes the bytes of serialise(make_response)") {
       const std::string expected = serialise(make_response(id, outcome));
       CAPTURE(expected);
       CHECK(serialise_response(id, outcome) == expected);
+      // A shared result answers with the same bytes as its value would.
+      if (const auto* value = std::get_if<json>(&outcome)) {
+        const Outcome shared{share_result(*value)};
+        CHECK(serialise_response(id, shared) == expected);
+        CHECK(make_response(id, shared) == make_response(id, outcome));
+      }
     }
   }
+}
+
+TEST_CASE("a shared result keeps its value and answers every request that carries it") {
+  const json reading{{"hz", 0.5}, {"v", 1.5707963267948966}};
+  const Outcome shared{share_result(reading)};
+  const Outcome copy = shared;  // what a second caller of the same reading gets
+  REQUIRE(result_value(copy) != nullptr);
+  CHECK(*result_value(copy) == reading);
+  CHECK(serialise_response(1, shared) == R"({"id":1,"jsonrpc":"2.0","result":{"hz":0.5,"v":1.5707963267948966}})");
+  CHECK(serialise_response("b", copy) == R"({"id":"b","jsonrpc":"2.0","result":{"hz":0.5,"v":1.5707963267948966}})");
+  CHECK(result_value(Outcome{RpcFailure::app(AppError::busy)}) == nullptr);
+  CHECK(*result_value(Outcome{json{{"pong", true}}}) == json{{"pong", true}});
 }

@@ -38,6 +38,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -99,8 +100,24 @@ struct RpcFailure {
   static RpcFailure app(AppError error, std::string message = {}, nlohmann::json details = nullptr);
 };
 
-/// What a method handler returns: the result value or a failure.
-using Outcome = std::variant<nlohmann::json, RpcFailure>;
+/// A result value written once and carried by several answers: the
+/// instrument.angles calls that meet one reading all answer with it. Copying
+/// and formatting it again for each of them made such a call 17.3k
+/// instructions instead of 14.1k (callgrind, 64 clients).
+struct SharedResult {
+  nlohmann::json value;
+  std::string text;  ///< serialise(value)
+};
+
+/// What a method handler returns: the result value (its own, or one shared
+/// with other answers) or a failure.
+using Outcome = std::variant<nlohmann::json, RpcFailure, std::shared_ptr<const SharedResult>>;
+
+/// `value` with its text, to be answered with more than once.
+[[nodiscard]] std::shared_ptr<const SharedResult> share_result(nlohmann::json value);
+
+/// The result value of `outcome`, or nullptr when it is a failure.
+[[nodiscard]] const nlohmann::json* result_value(const Outcome& outcome) noexcept;
 
 /// Stable string of a reserved error ("parse_error", "invalid_request", …).
 [[nodiscard]] std::string_view rpc_error_code(RpcError error) noexcept;

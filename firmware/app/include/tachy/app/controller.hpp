@@ -117,8 +117,12 @@ class Controller {
   boost::asio::awaitable<void> wait_for_stop();
   /// Waits until no stop and no angles-stream reading is in flight, so that a
   /// command sent after instrument.stop, or racing a stream reading, runs
-  /// after it instead of answering busy.
+  /// after it instead of answering busy. Callers test settled() first: most
+  /// calls find nothing to wait for, and a coroutine frame is not free (this
+  /// and the frame WaitList::wait() no longer makes: 0.75k instructions of an
+  /// instrument.angles call, callgrind).
   boost::asio::awaitable<void> settle();
+  bool settled() const { return !stop_in_flight_ && !stream_reading_; }
   boost::asio::awaitable<void> stream_angles();
   boost::asio::awaitable<void> probe_link();
   /// Journals a shot, publishes it, and returns the protocol object.

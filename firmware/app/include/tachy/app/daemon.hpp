@@ -24,6 +24,13 @@ class SimInstrument;
 
 namespace tachy::app {
 
+/// The concurrency hint for the io_context a Daemon runs on. One thread runs
+/// it and touches its sockets; other threads only post to it (the CAD
+/// worker's results), so the scheduler keeps its lock and each socket
+/// operation is spared its own (≈ 0.25k instructions of an instrument.angles
+/// call, callgrind).
+inline constexpr int kDaemonConcurrencyHint = BOOST_ASIO_CONCURRENCY_HINT_UNSAFE_IO;
+
 class Daemon {
  public:
   /// Builds everything; an error message when the options cannot be served

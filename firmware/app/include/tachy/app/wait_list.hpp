@@ -14,6 +14,8 @@
 #include <boost/asio/awaitable.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <boost/asio/use_awaitable.hpp>
+#include <boost/system/error_code.hpp>
+#include <tuple>
 
 namespace tachy::app {
 
@@ -22,11 +24,13 @@ class WaitList {
   explicit WaitList(const boost::asio::any_io_executor& executor)
       : timer_(executor, boost::asio::steady_timer::time_point::max()) {}
 
-  /// Returns after the next notify_all(), or when the list is destroyed.
-  /// Touches nothing of the list once woken, so the owner may be gone by then;
-  /// callers check their own liveness after it.
-  boost::asio::awaitable<void> wait() {
-    co_await timer_.async_wait(boost::asio::as_tuple(boost::asio::use_awaitable));
+  /// Completes after the next notify_all(), or when the list is destroyed
+  /// (the error code says which; callers need not look). Touches nothing of
+  /// the list once woken, so the owner may be gone by then; callers check
+  /// their own liveness after it. The timer's own awaitable, not a coroutine
+  /// around it: one frame less per waiter.
+  boost::asio::awaitable<std::tuple<boost::system::error_code>> wait() {
+    return timer_.async_wait(boost::asio::as_tuple(boost::asio::use_awaitable));
   }
 
   void notify_all() { timer_.cancel(); }
