@@ -248,7 +248,10 @@ void bench_protocol(BenchReport& report, const BenchSettings& settings) {
     });
 
     const std::size_t single = settings.quick ? 200 : 3000;
-    const std::size_t each_of_64 = settings.quick ? 10 : 1000;
+    // 192 000 saturating round trips (about 2 s): over 64 000 (0.7 s) a
+    // handful of stalls of the machine, each delaying all 64 requests in
+    // flight, decided whether the p99 came out above or below a millisecond.
+    const std::size_t each_of_64 = settings.quick ? 10 : 3000;
     const std::size_t paced_each_of_64 = settings.quick ? 10 : 100;  // 2 s at 50 Hz
     constexpr auto kPacedPeriod = std::chrono::milliseconds(20);
     for (const char* method : {"system.ping", "instrument.angles"}) {
