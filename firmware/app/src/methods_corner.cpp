@@ -5,11 +5,8 @@
 // shot is journalled with the job id and a stop ends the job within one
 // instrument operation.
 //
-// Uncertainty inputs (core/corner_method.hpp, SensorUncertainty): on the
-// simulator the profile's own encoder σ and EDM u_a, u_p (times the EDM
-// mode's noise factor); on a real instrument the ms60-like profile's nominal
-// values (1″, 2 mm + 2 ppm), since the HAL reports no accuracy class. A pixel
-// target adds half a pixel of targeting uncertainty per axis.
+// Uncertainty inputs: app/shot_uncertainty.hpp. A pixel target adds half a
+// pixel of targeting uncertainty per axis.
 #include <boost/asio/awaitable.hpp>
 #include <fmt/core.h>
 
@@ -19,12 +16,12 @@
 #include "tachy/app/methods.hpp"
 #include "tachy/app/rpc_errors.hpp"
 #include "tachy/app/session.hpp"
+#include "tachy/app/shot_uncertainty.hpp"
 #include "tachy/core/corner_procedure.hpp"
 #include "tachy/geometry/angles.hpp"
 #include "tachy/geometry/camera_model.hpp"
 #include "tachy/geometry/dh_chain.hpp"
 #include "tachy/protocol/params.hpp"
-#include "tachy/sim/instrument_profile.hpp"
 #include "tachy/sim/sim_instrument.hpp"
 
 namespace tachy::app {
@@ -50,19 +47,6 @@ struct CornerRequestParams {
   std::optional<core::Direction> aim;       ///< where to point before capturing (pixel targets)
   hal::EdmMode mode = hal::EdmMode::standard;
 };
-
-/// The profile the uncertainty and the beam footprint come from.
-sim::InstrumentProfile uncertainty_profile(const sim::SimInstrument* simulator) {
-  return simulator != nullptr ? simulator->profile() : sim::builtin_profile("ms60-like");
-}
-
-void apply_profile(core::CornerOptions& o, const sim::InstrumentProfile& p, hal::EdmMode mode) {
-  const double factor = p.edm.mode(mode).noise_factor / std::sqrt(static_cast<double>(p.edm.mode(mode).shots));
-  o.sensor = {p.angles.sensor_sigma_rad, factor * p.edm.u1_m, factor * p.edm.u2_ppm * 1e-6};
-  const auto& beam = p.edm.beam;
-  o.footprint = {std::max(beam.exit_diameter_h_m, beam.exit_diameter_v_m) / 2,
-                 std::max(beam.divergence_h_rad, beam.divergence_v_rad) / 2};
-}
 
 nlohmann::json direction_json(const core::Direction& d) { return {{"hz", d.hz_rad}, {"v", d.v_rad}}; }
 
@@ -225,7 +209,8 @@ void register_corner_methods(MethodTable& methods, Services& services) {
         if (roi) o.roi_radius_m = *roi;
         if (neighbourhood) o.neighbourhood_radius_m = *neighbourhood;
         if (planarity) o.planarity_check = *planarity;
-        apply_profile(o, uncertainty_profile(simulator), request.mode);
+        o.sensor = shot_uncertainty(simulator, request.mode);
+        o.footprint = beam_footprint(simulator);
         auto check = core::CornerProcedure::create(o);
         if (auto* f = std::get_if<core::CornerFailure>(&check)) {
           co_return protocol::invalid_param(f->data.value("field", std::string("options")), f->message);
