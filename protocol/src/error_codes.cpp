@@ -31,6 +31,8 @@ constexpr std::array kAppErrors{
                  "the measurement could not be written to the journal, so it is not reported"},
     AppErrorInfo{AppError::bad_file, "bad_file",
                  "a file (a CAD mesh) could not be read or parsed; the message names where"},
+    AppErrorInfo{AppError::implausible_units, "implausible_units",
+                 "a CAD model's size is implausible in the unit it was read in; give unit_scale"},
 };
 
 }  // namespace

@@ -12,11 +12,13 @@
 
 #include <array>
 #include <filesystem>
+#include <limits>
 #include <system_error>
 
 #include "tachy/app/registration_state.hpp"
 #include "tachy/app/session.hpp"
 #include "tachy/app/utc_time.hpp"
+#include "tachy/core/cad_units.hpp"
 #include "tachy/protocol/base64.hpp"
 #include "tachy/protocol/params.hpp"
 
@@ -45,10 +47,20 @@ mesh_io::ParseLimits cad_parse_limits() {
   return limits;
 }
 
-mesh_io::ImportOptions read_import_options(ParamReader& p) {
-  mesh_io::ImportOptions import;
-  if (auto scale = p.optional_number_in("unit_scale", 1e-6, 1e3)) import.unit_scale = *scale;
-  if (auto up = p.optional_enumeration("up_axis", kUpAxes)) import.up_axis = *mesh_io::up_axis_from_string(*up);
+/// The import options and whether the user chose the unit: a model whose
+/// size is implausible in the default unit is refused unless they did.
+struct CadImport {
+  mesh_io::ImportOptions options;
+  bool unit_scale_given = false;
+};
+
+CadImport read_import_options(ParamReader& p) {
+  CadImport import;
+  if (auto scale = p.optional_number_in("unit_scale", 1e-6, 1e3)) {
+    import.options.unit_scale = *scale;
+    import.unit_scale_given = true;
+  }
+  if (auto up = p.optional_enumeration("up_axis", kUpAxes)) import.options.up_axis = *mesh_io::up_axis_from_string(*up);
   return import;
 }
 
@@ -56,16 +68,39 @@ nlohmann::json import_json(const mesh_io::ImportOptions& import) {
   return {{"unit_scale", import.unit_scale}, {"up_axis", std::string(mesh_io::to_string(import.up_axis))}};
 }
 
-using BuiltModel = std::variant<std::shared_ptr<const core::CadModel>, RpcFailure>;
+/// A built model and what its unit check found.
+struct CadBuild {
+  std::shared_ptr<const core::CadModel> model;
+  nlohmann::json units;
+};
 
-/// Parse result → CAD model (runs on the worker thread: pure code only).
-BuiltModel build_model(mesh_io::ParseResult parsed, const std::string& source) {
+using BuiltModel = std::variant<CadBuild, RpcFailure>;
+
+/// Parse result → CAD model (runs on the worker thread: pure code only). The
+/// unit check runs before the polygon merge and the BVH, so a model refused
+/// for its size costs no build.
+BuiltModel build_model(mesh_io::ParseResult parsed, const std::string& source, const CadImport& import) {
   if (auto* error = std::get_if<mesh_io::ParseError>(&parsed)) return RpcFailure::app(AppError::bad_file, error->message);
-  auto built = core::CadModel::build(std::move(std::get<mesh_io::ParsedMesh>(parsed).mesh), source);
+  auto& mesh = std::get<mesh_io::ParsedMesh>(parsed).mesh;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  for (const auto& v : mesh.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  const auto units = core::check_cad_units(lo, hi, import.options.unit_scale);
+  nlohmann::json units_json = core::cad_units_json(units, import.unit_scale_given);
+  if (!units.plausible() && !import.unit_scale_given && !mesh.vertices.empty()) {
+    const std::string advice = core::cad_units_advice(units);
+    return RpcFailure::app(AppError::implausible_units,
+                           fmt::format("{}: {}", source, core::failure_summary(units.integrity)),
+                           {{"units", std::move(units_json)}, {"advice", advice}});
+  }
+  auto built = core::CadModel::build(std::move(mesh), source);
   if (auto* error = std::get_if<core::RegistrationError>(&built)) {
     return RpcFailure::app(AppError::bad_file, fmt::format("{}: {}", source, error->message), error->data);
   }
-  return std::get<std::shared_ptr<const core::CadModel>>(std::move(built));
+  return CadBuild{std::get<std::shared_ptr<const core::CadModel>>(std::move(built)), std::move(units_json)};
 }
 
 /// Runs `work` on the worker thread; the awaiting coroutine resumes on its
@@ -78,11 +113,11 @@ asio::awaitable<BuiltModel> build_on_worker(RegistrationState& state, std::funct
 }
 
 /// Makes `model` the current one; answers what cad.load / cad.upload return.
-nlohmann::json install(RegistrationState& state, Controller& controller, std::shared_ptr<const core::CadModel> model,
-                       nlohmann::json origin) {
+nlohmann::json install(RegistrationState& state, Controller& controller, CadBuild built, nlohmann::json origin) {
   origin["loaded_utc"] = utc_now_iso8601();
+  origin["units"] = std::move(built.units);
   const bool had_station = controller.station_pose().has_value();
-  state.cad = std::move(model);
+  state.cad = std::move(built.model);
   state.cad_origin = std::move(origin);
   ++state.cad_generation;
   controller.set_station_pose(std::nullopt);
@@ -109,7 +144,7 @@ void register_cad_methods(MethodTable& methods, Services& services, std::shared_
                 ParamReader p{params};
                 const std::string path = p.string("path");
                 const auto format_name_given = p.optional_enumeration("format", kFormats);
-                const mesh_io::ImportOptions import = read_import_options(p);
+                const CadImport import = read_import_options(p);
                 if (auto failure = p.finish()) co_return *failure;
                 if (path.empty()) co_return invalid_param("path", "must not be empty");
                 std::error_code ec;
@@ -128,16 +163,15 @@ void register_cad_methods(MethodTable& methods, Services& services, std::shared_
                 // A named function object: g++ 12 destroys a temporary in a
                 // co_await expression twice.
                 std::function<BuiltModel()> work = [path, import, format]() {
-                  return build_model(mesh_io::load_mesh_file(path, import, format, mesh_io::kMaxMeshFileBytes,
-                                                             cad_parse_limits()),
-                                     path);
+                  return build_model(mesh_io::load_mesh_file(path, import.options, format,
+                                                             mesh_io::kMaxMeshFileBytes, cad_parse_limits()),
+                                     path, import);
                 };
                 auto built = co_await build_on_worker(*state, std::move(work));
                 if (auto* failure = std::get_if<RpcFailure>(&built)) co_return *failure;
                 nlohmann::json origin = {{"origin", "file"}, {"path", path}, {"format", std::string(mesh_io::to_string(*format))}};
-                origin.update(import_json(import));
-                co_return install(*state, controller, std::get<std::shared_ptr<const core::CadModel>>(std::move(built)),
-                                  std::move(origin));
+                origin.update(import_json(import.options));
+                co_return install(*state, controller, std::get<CadBuild>(std::move(built)), std::move(origin));
               });
 
   methods.add(
@@ -153,7 +187,7 @@ void register_cad_methods(MethodTable& methods, Services& services, std::shared_
         const std::string data = p.string("data_base64");
         const bool more = p.optional_boolean("more").value_or(false);
         const auto upload_id = p.optional_integer("upload_id", 1, std::numeric_limits<std::int64_t>::max());
-        const mesh_io::ImportOptions import = read_import_options(p);
+        const CadImport import = read_import_options(p);
         if (auto failure = p.finish()) co_return *failure;
         const mesh_io::MeshFormat format = *mesh_io::mesh_format_from_string(format_text);
 
@@ -196,15 +230,14 @@ void register_cad_methods(MethodTable& methods, Services& services, std::shared_
         const std::string source = fmt::format("upload {} ({})", upload.upload_id, mesh_io::to_string(format));
         const std::size_t size = upload.bytes.size();
         std::function<BuiltModel()> work = [bytes = std::move(upload.bytes), format, import, source]() {
-          return build_model(mesh_io::parse_mesh(bytes, format, import, cad_parse_limits()), source);
+          return build_model(mesh_io::parse_mesh(bytes, format, import.options, cad_parse_limits()), source, import);
         };
         auto built = co_await build_on_worker(*state, std::move(work));
         if (auto* failure = std::get_if<RpcFailure>(&built)) co_return *failure;
         nlohmann::json origin = {{"origin", "upload"}, {"upload_id", upload.upload_id}, {"bytes", size},
                                  {"format", std::string(mesh_io::to_string(format))}};
-        origin.update(import_json(import));
-        co_return install(*state, controller, std::get<std::shared_ptr<const core::CadModel>>(std::move(built)),
-                          std::move(origin));
+        origin.update(import_json(import.options));
+        co_return install(*state, controller, std::get<CadBuild>(std::move(built)), std::move(origin));
       });
 
   methods.add({"cad.info",

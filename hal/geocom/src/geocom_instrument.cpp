@@ -436,7 +436,7 @@ GeoComInstrument::Op<hal::Measurement> GeoComInstrument::do_measure(std::uint64_
       continue;
     }
     const bool more_time = op_ && op_->deadline - SteadyTime::now() > std::chrono::milliseconds(1500);
-    if (reply->rc != grc::kTmcAngleOk || !more_time) break;
+    if (classify_return_code(reply->rc).outcome != RcOutcome::angles_only || !more_time) break;
   }
   const Rpc& used = full_meas_unavailable_ || !full ? rpc::kTmcGetSimpleMea : rpc::kTmcGetFullMeas;
   auto j = judge(*reply, used, used.reply_values, /*allow_angles_only=*/true);
@@ -444,7 +444,7 @@ GeoComInstrument::Op<hal::Measurement> GeoComInstrument::do_measure(std::uint64_
   ValueReader r(*reply);
   hal::Measurement m;
   if (j->outcome == RcOutcome::angles_only) {
-    // 1285: the angles are valid but there is no distance. A Measurement
+    // 1285/1288/1289: the angles are valid but there is no distance. A Measurement
     // without a distance does not exist in the HAL, so this is no_target;
     // the angles go into the message for the log.
     const double hz = r.next_double();
@@ -465,6 +465,16 @@ GeoComInstrument::Op<hal::Measurement> GeoComInstrument::do_measure(std::uint64_
   }
   m.distance_m = r.next_double();
   if (!r.ok()) co_return value_error(used, r);
+  if (!(m.distance_m > 0.0) || !std::isfinite(m.distance_m)) {
+    // No EDM measures a distance of 0 (or less): such a reply carries no
+    // distance, whatever its rc says, and is never reported as one.
+    hal::Error e = make_error(hal::ErrorCode::no_target,
+                              fmt::format("{} answered rc {} with distance {}: no valid distance (angles hz {:.6f} rad, "
+                                          "v {:.6f} rad)",
+                                          used.name, reply->rc, m.distance_m, m.hz_rad, m.v_rad));
+    e.instrument_code = instrument_code(reply->rc);
+    co_return e;
+  }
   m.mode = mode;
   m.time = clock_.now();
   m.instrument_duration = SteadyTime::now() - started;

@@ -22,7 +22,7 @@ TEST_CASE("a check passes on its side of the limit, the limit included, and neve
   CHECK(i.find("e") == nullptr);
 }
 
-TEST_CASE("the verdict's JSON names every check and the failed ones; NaN becomes null") {
+TEST_CASE("the verdict's JSON names every check and the failed ones, and NaN becomes null") {
   Integrity i;
   i.check("orthogonality", 0.49, CheckBound::at_most, 0.12, "", "90 deg +- 7 deg");
   i.check("inliers", std::numeric_limits<double>::quiet_NaN(), CheckBound::at_least, 3, "", "three per plane");

@@ -207,6 +207,34 @@ TEST_CASE("1285 angles only is no_target with the angles in the message") {
   CHECK(m.error().message.find("angles valid") != std::string::npos);
 }
 
+TEST_CASE("1288 and 1289 (only the angles valid) are no_target, never a distance of 0") {
+  for (const int rc : {grc::kTmcAngleNotFullCorr, grc::kTmcAngleNoAccGuaranty}) {
+    Harness h(model(sim::GeoComModel::nova_like));
+    h.override_reply = [rc](const Request& r) -> std::optional<std::string> {
+      if (r.rpc != 2167) return std::nullopt;
+      return reply_for(r, rc, {1.0, 1.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0});
+    };
+    auto m = h.measure();
+    REQUIRE_FALSE(m.ok());
+    CHECK(m.error().code == hal::ErrorCode::no_target);
+    REQUIRE(m.error().instrument_code.has_value());
+    CHECK(m.error().instrument_code->value == rc);
+    CHECK(m.error().message.find("no distance") != std::string::npos);
+  }
+}
+
+TEST_CASE("a distance of 0 is no distance, whatever the rc") {
+  Harness h(model(sim::GeoComModel::nova_like));
+  h.override_reply = [](const Request& r) -> std::optional<std::string> {
+    if (r.rpc != 2167) return std::nullopt;
+    return reply_for(r, grc::kOk, {1.0, 1.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0});
+  };
+  auto m = h.measure();
+  REQUIRE_FALSE(m.ok());
+  CHECK(m.error().code == hal::ErrorCode::no_target);
+  CHECK(m.error().message.find("no valid distance") != std::string::npos);
+}
+
 TEST_CASE("1292 without a return is no_target") {
   Harness h(model(sim::GeoComModel::tps1200_like));
   h.override_reply = [](const Request& r) -> std::optional<std::string> {

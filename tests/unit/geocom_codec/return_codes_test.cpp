@@ -30,15 +30,22 @@ TEST_CASE("return code names round-trip") {
 }
 
 TEST_CASE("warnings are success with a quality flag") {
-  for (auto [rc, flag] : {std::pair{1283, quality::kNoFullCorrection}, std::pair{1288, quality::kNoFullCorrection},
-                          std::pair{1284, quality::kAccuracyNotGuaranteed},
-                          std::pair{1289, quality::kAccuracyNotGuaranteed}}) {
+  for (auto [rc, flag] : {std::pair{1283, quality::kNoFullCorrection}, std::pair{1284, quality::kAccuracyNotGuaranteed}}) {
     const auto meaning = classify_return_code(rc);
     CHECK(meaning.outcome == RcOutcome::warning);
     CHECK(meaning.flags == flag);
     CHECK_FALSE(meaning.hal_error.has_value());
   }
   CHECK(classify_return_code(0).outcome == RcOutcome::ok);
+}
+
+TEST_CASE("1288 and 1289 are angles only (no valid distance), with the warnings' flags") {
+  for (auto [rc, flag] : {std::pair{1288, quality::kNoFullCorrection}, std::pair{1289, quality::kAccuracyNotGuaranteed}}) {
+    const auto meaning = classify_return_code(rc);
+    CHECK(meaning.outcome == RcOutcome::angles_only);
+    CHECK(meaning.flags == flag);
+    CHECK(meaning.hal_error == ErrorCode::no_target);
+  }
 }
 
 TEST_CASE("1285 is angles only and no target for a distance") {

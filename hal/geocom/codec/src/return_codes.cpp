@@ -84,13 +84,18 @@ RcMeaning classify_return_code(int rc) {
     case grc::kOk:
       return RcMeaning{RcOutcome::ok, hal::quality::kNone, std::nullopt};
     case grc::kTmcNoFullCorrection:
-    case grc::kTmcAngleNotFullCorr:
       return RcMeaning{RcOutcome::warning, hal::quality::kNoFullCorrection, std::nullopt};
     case grc::kTmcAccuracyGuarantee:
-    case grc::kTmcAngleNoAccGuaranty:
       return RcMeaning{RcOutcome::warning, hal::quality::kAccuracyNotGuaranteed, std::nullopt};
+    // The manuals: 1285 "only angle measurement valid"; 1288 and 1289 the same
+    // with the warnings of 1283 and 1284. The distance of such a reply is
+    // invalid, whatever number stands in its place.
     case grc::kTmcAngleOk:
       return RcMeaning{RcOutcome::angles_only, hal::quality::kNone, ErrorCode::no_target};
+    case grc::kTmcAngleNotFullCorr:
+      return RcMeaning{RcOutcome::angles_only, hal::quality::kNoFullCorrection, ErrorCode::no_target};
+    case grc::kTmcAngleNoAccGuaranty:
+      return RcMeaning{RcOutcome::angles_only, hal::quality::kAccuracyNotGuaranteed, ErrorCode::no_target};
     case grc::kComProcUnavail:
     case grc::kNa:
     case grc::kNotImpl:

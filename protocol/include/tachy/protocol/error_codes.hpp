@@ -39,6 +39,7 @@ enum class AppError : int {
   not_ready = -32021,
   journal_error = -32022,
   bad_file = -32023,
+  implausible_units = -32024,
 };
 
 struct AppErrorInfo {

@@ -77,8 +77,8 @@ std::optional<int> return_code_from_name(std::string_view name);
 /// What a return code means for the HAL.
 enum class RcOutcome {
   ok,           ///< data valid
-  warning,      ///< data valid, with quality flags (1283/1284/1288/1289)
-  angles_only,  ///< angles valid, no distance (1285)
+  warning,      ///< data valid, with quality flags (1283/1284)
+  angles_only,  ///< angles valid, no valid distance (1285; 1288/1289 with the flags of 1283/1284)
   error,        ///< the call failed: see hal_error
 };
 
@@ -89,8 +89,9 @@ struct RcMeaning {
   std::optional<hal::ErrorCode> hal_error;
 };
 
-/// 0 → ok; 1283/1288 → warning kNoFullCorrection; 1284/1289 → warning
-/// kAccuracyNotGuaranteed; 1285 → angles_only (no_target for a distance);
+/// 0 → ok; 1283 → warning kNoFullCorrection; 1284 → warning
+/// kAccuracyNotGuaranteed; 1285, 1288, 1289 → angles_only (no_target for a
+/// distance; 1288/1289 with the flags of 1283/1284);
 /// 3081, 27, 5 → not_supported; 1292, 1294, 770, 818, 8710 → no_target;
 /// 8704, 8706, 8707, 8708, 8716, 1792, 1794, 1795 → motor_error;
 /// 13, 1293, 1793 → busy; 2 → out_of_range; 8 → cancelled; 6, 775, 3077 →
