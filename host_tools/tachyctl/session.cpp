@@ -42,6 +42,9 @@ json Session::call(const std::string& method, const json& params) {
   if (auto* error = std::get_if<CallError>(&result)) {
     std::string text = fmt::format("{}: {}", method, error->message);
     if (!error->stable_code().empty()) text += fmt::format(" [{}]", error->stable_code());
+    if (error->data.is_object() && error->data.contains("advice") && error->data["advice"].is_string()) {
+      text += "\n  advice: " + error->data["advice"].get<std::string>();
+    }
     throw Exit{kExitRpcError, text};
   }
   if (auto* error = std::get_if<TransportError>(&result)) throw Exit{kExitUsage, method + ": " + error->message};
@@ -125,6 +128,10 @@ int run_job(Session& session, const Global& g, const std::string& method, const 
     if (r.contains("error")) {
       fmt::print(*g.out, "error {}: {}\n", r["error"].value("code", std::string{}),
                  r["error"].value("message", std::string{}));
+      const json data = r.value("error_data", json::object());
+      if (data.is_object() && data.contains("advice") && data["advice"].is_string()) {
+        fmt::print(*g.out, "advice: {}\n", data["advice"].get<std::string>());
+      }
     }
   });
   return result.value("state", std::string{}) == "done" ? kExitOk : kExitRpcError;

@@ -349,3 +349,23 @@ TEST_CASE("tachyctl snapshot saves the camera image as a PNG with its pointing a
   const auto human = tachyctl_run(daemon, {"snapshot", "--out", file.string()});
   CHECK(human.out.find("principal point") != std::string::npos);
 }
+
+TEST_CASE("tachyctl cad upload of a millimetre model without --unit-scale is refused with advice") {
+  DaemonFixture daemon;
+  auto scene = sim::make_builtin_scene("lab");
+  REQUIRE(std::holds_alternative<sim::Scene>(scene));
+  geometry::TriangleMesh mesh = *std::get<sim::Scene>(scene).cad_mesh;
+  for (auto& v : mesh.vertices) v *= 1000.0;
+  std::filesystem::create_directories(daemon.journal_dir());
+  const auto obj = daemon.journal_dir() / "lab_cad_mm.obj";
+  std::ofstream(obj) << mesh_io::write_obj(mesh);
+
+  const auto refused = tachyctl_run(daemon, {"cad", "upload", obj.string()});
+  CHECK(refused.code == 1);
+  CHECK(refused.err.find("[implausible_units]") != std::string::npos);
+  CHECK(refused.err.find("advice: ") != std::string::npos);
+  CHECK(refused.err.find("mm (unit_scale 0.001)") != std::string::npos);
+  const auto scaled = tachyctl_run(daemon, {"cad", "upload", obj.string(), "--unit-scale", "0.001"});
+  CHECK(scaled.code == 0);
+  CHECK(scaled.out.find("140 triangles") != std::string::npos);
+}

@@ -71,7 +71,7 @@ std::string failure_summary(const Integrity& integrity) {
   std::string out;
   for (const auto* c : integrity.failures()) {
     if (!out.empty()) out += "; ";
-    out += fmt::format("{} {:.3g}{} {} {:.3g}{}", c->name, c->value, c->unit.empty() ? "" : " " + c->unit,
+    out += fmt::format("{} {:.4g}{} {} {:.4g}{}", c->name, c->value, c->unit.empty() ? "" : " " + c->unit,
                        c->bound == CheckBound::at_most ? ">" : "<", c->limit, c->unit.empty() ? "" : " " + c->unit);
   }
   return out;

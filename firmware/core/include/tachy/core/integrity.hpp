@@ -59,7 +59,7 @@ class Integrity {
 nlohmann::json integrity_json(const Integrity& integrity);
 
 /// One line naming each failed check with its value and limit, e.g.
-/// "sigma0_ratio 8.1 > 1.9; rejected_fraction 0.37 > 0.2".
+/// "sigma0_ratio 8.1 > 1.9; rejected_fraction 0.37 > 0.2" (4 significant digits).
 std::string failure_summary(const Integrity& integrity);
 
 /// The false-alarm rate of every statistical integrity test unless a caller
