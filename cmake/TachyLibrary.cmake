@@ -4,7 +4,7 @@
 # One static library per folder of the layout. Public headers live in
 # <folder>/include/tachy/<name>/ and sources in <folder>/src/, so a target can
 # only include the headers of the targets it links: the dependency rule of
-# DESIGN.md §2 is enforced by the link graph.
+# docs/DESIGN.md §2 is enforced by the link graph.
 function(tachy_library name)
   cmake_parse_arguments(ARG "UNITY" "" "DEPS" ${ARGN})
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)

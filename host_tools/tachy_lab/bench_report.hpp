@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // `tachy-lab bench`: every figure beside a baseline measured in the same run
-// (DESIGN.md §7: ratios, never wall-clock limits), and the target
+// (docs/DESIGN.md §7: ratios, never wall-clock limits), and the target
 // where there is one. The parts live in bench_*.cpp.
 #pragma once
 

@@ -2,7 +2,7 @@
 // What runs as a subprocess of this very binary: the DH model refinement
 // (dh-extract, its `refine_wall_s`) and, unless --quick, the full support-mcs
 // and register-mcs studies, timed from outside. Baselines: the inline budget
-// of DESIGN.md §4 for the refinement; the same study on one thread for
+// of docs/DESIGN.md §3 for the refinement; the same study on one thread for
 // support-mcs; for register-mcs the instrument time its registrations would
 // take on a real instrument (the virtual clock, summed over all tests).
 #include <fmt/format.h>
@@ -19,7 +19,7 @@
 namespace tachy::lab {
 namespace {
 
-constexpr double kInlineBudget_s = 0.050;  // DESIGN.md §4: long computations run inline, < 50 ms
+constexpr double kInlineBudget_s = 0.050;  // docs/DESIGN.md §3: long computations run inline, < 50 ms
 
 struct Finished {
   nlohmann::json output;
@@ -46,7 +46,7 @@ Finished run_json(const BenchSettings& settings, const std::string& arguments) {
 void bench_studies(BenchReport& report, const BenchSettings& settings) {
   const Finished dh = run_json(settings, "dh-extract --noise --json");
   report.add({"dh.refinement_time", dh.output.at("refine_wall_s").get<double>(), "s", kInlineBudget_s,
-              "inline budget of a long computation (DESIGN.md §4)", kInlineBudget_s, false});
+              "inline budget of a long computation (docs/DESIGN.md §3)", kInlineBudget_s, false});
   if (settings.quick) return;
 
   const Finished support = run_json(settings, "support-mcs --json");

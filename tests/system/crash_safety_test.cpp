@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// Crash safety of the journal (DESIGN.md §4: nothing acknowledged is lost).
+// Crash safety of the journal (docs/DESIGN.md §3: nothing acknowledged is lost).
 // The real tachyd binary runs scans on the simulated instrument and is killed
 // with SIGKILL at random moments, then restarted on the same journal, over and
 // over. Every measurement a client was told about (an event.measurements

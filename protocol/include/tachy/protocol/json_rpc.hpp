@@ -11,7 +11,7 @@
 //  - a batch → one entry per member, invalid members as ready-made errors;
 //    a batch of only notifications is answered with nothing at all (§6).
 //
-// Input limits (write the bound down, DESIGN.md §6):
+// Input limits (write the bound down, docs/DESIGN.md §6):
 //  - nesting depth of arrays/objects ≤ ParseLimits::max_depth (default 64),
 //    checked by a pre-scan before anything is built; deeper → parse error;
 //  - batch members ≤ ParseLimits::max_batch_size (default 1000); more →

@@ -34,7 +34,7 @@
 
 namespace tachy::app {
 
-/// Deadlines of HAL operations (DESIGN.md §4: every operation has one).
+/// Deadlines of HAL operations (docs/DESIGN.md §4: every operation has one).
 struct OperationDeadlines {
   hal::Timeout query{std::chrono::seconds(3)};     ///< info, angles, laser
   hal::Timeout move{std::chrono::seconds(60)};     ///< positioning
