@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: Apache-2.0
-"""Footprint of a running tachyd (issue #13): peak RSS idle, after work on the
+"""Footprint of a running tachyd: peak RSS idle, after work on the
 lab scene, with a 1e5-triangle CAD model loaded (cad.load) and with the same
 mesh as the simulated scene, and the CPU time tachyd spends streaming 50 Hz
 angles to 32 subscribers, against the same window with no subscriber. Linux

@@ -80,8 +80,8 @@ if(NOT CMAKE_CROSSCOMPILING)
   add_dependencies(system_tachy_lab_bench_test tachy-lab)
 endif()
 
-# Smoke tests of tachy-lab's simulation-uncertainty subcommands (issue #11):
-# a few samples, the output checked for the keys the issue's JSON schema names.
+# Smoke tests of tachy-lab's simulation-uncertainty subcommands:
+# a few samples, the output checked for the keys their JSON promises.
 add_test(NAME "host_tools/tachy_lab: sim-uncertainty json"
          COMMAND tachy-lab sim-uncertainty --samples 3 --json)
 set_tests_properties("host_tools/tachy_lab: sim-uncertainty json" PROPERTIES
@@ -99,7 +99,7 @@ add_test(NAME "host_tools/tachy_lab: budget rejects a distance out of range"
 set_tests_properties("host_tools/tachy_lab: budget rejects a distance out of range" PROPERTIES
     PASS_REGULAR_EXPRESSION "distance 5000 m is outside the EDM range" TIMEOUT 60)
 
-# A short run of tachy-lab load (issue #12 §5) against a tachyd it starts:
+# A short run of tachy-lab load against a tachyd it starts:
 # every request answered, RSS growth bounded. The full run (64 × 10 000) is in
 # docs/results.md. Host only: the tool starts tachyd as a child process.
 if(NOT CMAKE_CROSSCOMPILING)
@@ -116,7 +116,7 @@ if(NOT CMAKE_CROSSCOMPILING)
       PASS_REGULAR_EXPRESSION "load: passed" FAIL_REGULAR_EXPRESSION "load: FAILED" TIMEOUT 120)
 endif()
 
-# The GeoCOM link-fault soak (issue #12 §3), short: a few hundred operations
+# The GeoCOM link-fault soak, short: a few hundred operations
 # of tachyd --hal geocom against tachy-geocom-sim with intermittent faults
 # (lost replies left out: each costs a whole positioning timeout). The full
 # soak is `tachy-lab link-soak` (docs/geocom.md).

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// tachy-lab bench: the performance figures of issue #13 in one run — protocol
+// tachy-lab bench: the performance figures of docs/results.md ("Performance and footprint") in one run — protocol
 // round trips, BVH, beam model, TSP, registration and DH compute, and the wall
 // time of the two Monte-Carlo studies — each against its baseline.
 #include <fmt/format.h>
@@ -126,7 +126,7 @@ int run(const Options& options, const std::string& self) {
 
 const LabCommandRegistration kBench{LabCommand{
     "bench",
-    "performance figures (issue #13), each against a baseline measured in the same run",
+    "performance figures, each against a baseline measured in the same run",
     [](CLI::App& sub) -> LabRun {
       auto options = std::make_shared<Options>();
       sub.add_flag("--json", options->json, "print every figure with value, unit, baseline and ratio as JSON");

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// BVH nearest hit on a 1e5-triangle room (issue #3: ≥ 2 M rays/s per core),
+// BVH nearest hit on a 1e5-triangle room (target: ≥ 2 M rays/s per core),
 // rays with random directions from random free points inside, against brute
 // force (the same watertight test on every triangle) in the same run. Rates
 // are per core: CPU time of this thread. The brute-force rays double as a

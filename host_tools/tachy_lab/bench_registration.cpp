@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // Registration compute time against the instrument time of the same
-// registration (issue #13: controller compute ≤ 1 % of it): corner scan and
+// registration (the target: controller compute ≤ 1 % of it): corner scan and
 // refinement with 30 samples, as register-mcs drives them (registration_trial.hpp),
 // in rooms with the thesis' noise. The instrument time comes from the
 // simulator's virtual clock, the compute time from the wall clock around the

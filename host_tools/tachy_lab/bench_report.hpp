@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // `tachy-lab bench`: every figure beside a baseline measured in the same run
-// (docs/DESIGN.md §7: ratios, never wall-clock limits), and the target
+// (docs/DESIGN.md §7: ratios, never wall-clock limits), and the target
 // where there is one. The parts live in bench_*.cpp.
 #pragma once
 
@@ -17,7 +17,7 @@ struct BenchFigure {
   std::string unit;
   double baseline = 0.0;      ///< same unit as value
   std::string baseline_what;  ///< what the baseline is
-  std::optional<double> target;  ///< the issue's target, same unit
+  std::optional<double> target;  ///< the target the figure must meet, same unit
   bool higher_is_better = false;  ///< decides which side of the target passes
   double ratio() const { return value / baseline; }
 };

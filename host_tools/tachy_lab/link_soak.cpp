@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// tachy-lab link-soak: the GeoCOM link-fault soak of issue #12 §3. The real
+// tachy-lab link-soak: the GeoCOM link-fault soak (docs/geocom.md). The real
 // tachyd --hal geocom runs against the real tachy-geocom-sim with seeded
 // intermittent faults (dropped and corrupted bytes, lost and late replies,
 // sleep spells, disconnects) for N operations (moves, shots and angle reads

@@ -248,7 +248,7 @@ void print_text(const Options& o, const std::vector<Row>& rows, const std::vecto
     thesis_ratio.add(t.mcs_m / t.analytic_m);
     extended_ratio.add(t.mcs_m / t.extended.uc_distance_m);
   }
-  std::printf("\nChecks (issue #11)\n");
+  std::printf("\nChecks\n");
   std::printf("  float32 MCS/analytic (thesis' model) over all rows and Table 4.7: %.2f .. %.2f  -> within 2x: %s\n",
               thesis_ratio.lo, thesis_ratio.hi, thesis_ratio.within_two() ? "yes" : "NO");
   std::printf("  float32 MCS/extended model over all rows and Table 4.7:          %.2f .. %.2f  -> within 2x: %s\n",

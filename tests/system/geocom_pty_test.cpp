@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// The GeoCOM link end to end with the real programs (issue #7 §4):
+// The GeoCOM link end to end with the real programs:
 // tachy-geocom-sim on a pseudo-terminal (and on TCP), tachyd --hal geocom
 // on it, driven over JSON-RPC; a second tachyd --hal sim with the same scene
 // (lab), profile (ms60-like), seed and station (the scene's default) runs

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// Hostile clients against the real tachyd (issue #12 §2): a `tachyd --hal sim`
+// Hostile clients against the real tachyd: a `tachyd --hal sim`
 // process on loopback, attacked over raw sockets with what a broken or
 // malicious client can send. Every case asserts the specific answer
 // PROTOCOL.md gives (error.code and error.data.code) or a clean close, and

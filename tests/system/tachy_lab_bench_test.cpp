@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
-// Smoke test of `tachy-lab bench --quick --json` (issue #13): the real binary
+// Smoke test of `tachy-lab bench --quick --json`: the real binary
 // runs every part with few repetitions; its JSON must hold each figure with
-// a name, a finite value, unit, baseline and ratio, and the figures the issue
-// names must all be there.
+// a name, a finite value, unit, baseline and ratio, and the figures
+// docs/results.md reports must all be there.
 #include <doctest/doctest.h>
 #include <sys/wait.h>
 
