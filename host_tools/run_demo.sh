@@ -69,7 +69,8 @@ printf '%-14s %9.4f %9.4f %9.4f\n' "ground truth" "$truth_x" "$truth_y" "$truth_
 for method in direct nearby support_point support_line support_plane robust_line robust_plane; do
   result=$(ctl --json --unit rad corner "$method" 0.062419 1.524047 --face lower_left 2>&1) || true
   if ! jq -e '.point' >/dev/null 2>&1 <<<"$result"; then
-    printf '%-14s %s\n' "$method" "$(jq -r '.error.code + ": " + .error.message' <<<"$result" 2>/dev/null || echo "$result")"
+    printf '%-14s %s\n' "$method" "$(jq -r '"refused, " + .error.code + ": " + .error.message
+      + (if .error_data.advice then "\n               advice: " + .error_data.advice else "" end)' <<<"$result" 2>/dev/null || echo "$result")"
     continue
   fi
   read -r x y z sigma shots < <(jq -r '"\(.point.x) \(.point.y) \(.point.z) \(.sigma_m) \(.measurements | length)"' <<<"$result")
