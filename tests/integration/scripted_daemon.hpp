@@ -45,6 +45,8 @@ class ScriptedInstrument final : public hal::Instrument {
 
   /// The next operation other than stop completes with this error.
   void fail_next(hal::Error error) { next_error_ = std::move(error); }
+  /// The next measurement carries these quality flags (hal::quality::k*).
+  void flag_next_measurement(std::uint32_t flags) { next_flags_ = flags; }
   /// The next operation other than stop does not complete until release()
   /// (or a stop, which completes it with cancelled as the HAL contract says).
   void hold_next() { hold_next_ = true; }
@@ -80,6 +82,7 @@ class ScriptedInstrument final : public hal::Instrument {
     m.distance_m = 5.0;
     m.mode = mode;
     m.time = clock_.now();
+    m.flags = std::exchange(next_flags_, hal::quality::kNone);
     complete(std::move(handler), std::move(m));
   }
   void async_laser(bool, hal::Timeout, hal::Handler<hal::Done> handler) override {
@@ -125,6 +128,7 @@ class ScriptedInstrument final : public hal::Instrument {
   boost::asio::any_io_executor executor_;
   hal::SteadyClock clock_;
   std::optional<hal::Error> next_error_;
+  std::uint32_t next_flags_ = hal::quality::kNone;
   bool hold_next_ = false;
   std::function<void(std::optional<hal::Error>)> held_;
   double hz_rad_ = 0.5;
@@ -209,6 +213,12 @@ class ScriptedDaemon {
   void fail_next(hal::Error error) {
     on_daemon([this, &error] {
       instrument_->fail_next(std::move(error));
+      return 0;
+    });
+  }
+  void flag_next_measurement(std::uint32_t flags) {
+    on_daemon([this, flags] {
+      instrument_->flag_next_measurement(flags);
       return 0;
     });
   }

@@ -15,6 +15,7 @@
 #include "tachy/app/instrument_calls.hpp"
 #include "tachy/app/log.hpp"
 #include "tachy/app/rpc_errors.hpp"
+#include "tachy/core/measurement_integrity.hpp"
 #include "tachy/geometry/spherical.hpp"
 
 namespace tachy::app {
@@ -194,7 +195,13 @@ asio::awaitable<Outcome> Controller::measure(hal::EdmMode mode) {
   auto recorded = record(result.value(), std::nullopt);
   submit(core::OperationSucceeded{});
   if (auto* failure = std::get_if<RpcFailure>(&recorded)) co_return std::move(*failure);
-  co_return std::get<nlohmann::json>(std::move(recorded));
+  // The reading's verdict from the instrument's own warnings: a flagged
+  // reading is journalled and answered (it was measured), never as good.
+  nlohmann::json out = std::get<nlohmann::json>(std::move(recorded));
+  const auto integrity = core::measurement_integrity(result.value().flags);
+  out["integrity"] = core::integrity_json(integrity);
+  if (!integrity.good()) out["advice"] = core::measurement_advice(result.value().flags);
+  co_return out;
 }
 
 asio::awaitable<Outcome> Controller::laser(bool on) {
