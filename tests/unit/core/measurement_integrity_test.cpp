@@ -11,7 +11,7 @@ using namespace tachy::core;
 TEST_CASE("a reading without warnings is good and needs no advice") {
   const auto i = measurement_integrity(hal::quality::kNone);
   CHECK(i.good());
-  CHECK(i.checks().size() == 2);
+  CHECK(i.checks().size() == 3);
   CHECK(measurement_advice(hal::quality::kNone).empty());
 }
 
@@ -27,4 +27,9 @@ TEST_CASE("a reading beyond the compensator's range or of unguaranteed accuracy 
   const auto advice = measurement_advice(hal::quality::kNoFullCorrection | hal::quality::kAccuracyNotGuaranteed);
   CHECK(advice.find("level it") != std::string::npos);
   CHECK(advice.find("accuracy") != std::string::npos);
+
+  const auto weak = measurement_integrity(hal::quality::kWeakSignal);
+  REQUIRE(weak.failures().size() == 1);
+  CHECK(weak.failures()[0]->name == "signal_strong");
+  CHECK(measurement_advice(hal::quality::kWeakSignal).find("average") != std::string::npos);
 }

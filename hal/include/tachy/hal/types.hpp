@@ -31,9 +31,9 @@ std::optional<EdmMode> edm_mode_from_string(std::string_view name);
 namespace quality {
 inline constexpr std::uint32_t kNone = 0;
 /// The instrument could not apply all corrections (compensator out of range…;
-/// GeoCOM 1283 / 1288).
+/// GeoCOM 1283; its angle-only variant 1288 carries no distance).
 inline constexpr std::uint32_t kNoFullCorrection = 1u << 0;
-/// The accuracy is not guaranteed (GeoCOM 1284 / 1289).
+/// The accuracy is not guaranteed (GeoCOM 1284; 1289 carries no distance).
 inline constexpr std::uint32_t kAccuracyNotGuaranteed = 1u << 1;
 /// The EDM return was weak: the distance is valid but noisier than specified.
 inline constexpr std::uint32_t kWeakSignal = 1u << 2;

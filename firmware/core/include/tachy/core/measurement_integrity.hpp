@@ -4,8 +4,8 @@
 // instrument marks as invalid never becomes a measurement (the HAL reports
 // no_target); what remains are its warnings — the tilt beyond the
 // compensator's range (the angles are not corrected for it, so the point can
-// be off by the tilt times the distance) and an accuracy it does not
-// guarantee. Such a reading is journalled and returned, since it was
+// be off by the tilt times the distance), an accuracy it does not
+// guarantee, and a weak return whose distance is noisier than specified. Such a reading is journalled and returned, since it was
 // measured, but never as good.
 #pragma once
 
