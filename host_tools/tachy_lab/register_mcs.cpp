@@ -66,7 +66,9 @@ struct Options {
   int threads = 2;
   std::size_t samples = 30;
   std::string dof = "6dof";
+  bool details = false;
 };
+
 
 struct Item {
   std::size_t init, variant, noise, test;
@@ -109,9 +111,11 @@ int run(const Options& opt) {
   for (std::size_t init = 0; init < 2; ++init) {
     for (std::size_t v = 0; v < kVariants.size(); ++v) {
       for (std::size_t noise = 0; noise < 2; ++noise) {
-        std::vector<double> et_i, er_i, et_c, er_c, time_s;
-        std::size_t tests = 0, success = 0, icp_failures = 0, retries = 0;
+        std::vector<double> et_i, er_i, et_i_all, er_i_all, et_c, er_c, et_c_all, er_c_all, time_s;
+        std::size_t tests = 0, success = 0, init_good = 0, icp_failures = 0, retries = 0;
+        std::size_t reported_good = 0, refused = 0, wrong_but_good = 0, right = 0, right_refused = 0;
         std::map<std::string, std::size_t> failures;
+        nlohmann::json details = nlohmann::json::array();
         for (std::size_t i = 0; i < items.size(); ++i) {
           const Item& it = items[i];
           if (it.init != init || it.variant != v || it.noise != noise) continue;
@@ -120,38 +124,79 @@ int run(const Options& opt) {
           retries += r.corner_retries;
           if (!r.failure.empty()) ++failures[r.failure];
           if (r.init_ok) ++success;
+          if (r.init_good) ++init_good;
           if (r.has_init) {
-            et_i.push_back(r.init.translation_m);
-            er_i.push_back(r.init.rotation_rad);
+            et_i_all.push_back(r.init.translation_m);
+            er_i_all.push_back(r.init.rotation_rad);
+            if (r.init_good) {
+              et_i.push_back(r.init.translation_m);
+              er_i.push_back(r.init.rotation_rad);
+            }
           }
           if (r.icp_ok) {
-            et_c.push_back(r.icp.translation_m);
-            er_c.push_back(r.icp.rotation_rad);
+            et_c_all.push_back(r.icp.translation_m);
+            er_c_all.push_back(r.icp.rotation_rad);
             time_s.push_back(r.instrument_time_s);
+            const bool is_right = r.icp.translation_m <= kRightTranslation_m && r.icp.rotation_rad <= kRightRotation_rad;
+            if (is_right) ++right;
+            if (r.reported_good) {
+              ++reported_good;
+              et_c.push_back(r.icp.translation_m);
+              er_c.push_back(r.icp.rotation_rad);
+              if (!is_right) ++wrong_but_good;
+            } else {
+              ++refused;
+              if (is_right) ++right_refused;
+            }
           } else {
             ++icp_failures;
+          }
+          if (opt.details) {
+            details.push_back({{"test", it.test},
+                               {"reported_good", r.reported_good},
+                               {"failure", r.failure},
+                               {"e_t_init_m", r.init.translation_m},
+                               {"e_r_init_rad", r.init.rotation_rad},
+                               {"e_t_icp_m", r.icp.translation_m},
+                               {"e_r_icp_rad", r.icp.rotation_rad},
+                               {"verdicts", r.verdicts}});
           }
         }
         double mean_time = 0.0;
         for (const double t : time_s) mean_time += t / static_cast<double>(time_s.size());
+        const auto rate = [](std::size_t n, std::size_t d) { return d ? static_cast<double>(n) / static_cast<double>(d) : 0.0; };
+        const auto max_of = [](const std::vector<double>& x) { return x.empty() ? 0.0 : *std::max_element(x.begin(), x.end()); };
         const std::string label =
             fmt::format("{}_{}_{}", kInits[init], sim::scenes::as_built_label(kVariants[v]), kNoise[noise]);
-        sets.push_back({{"label", label},
-                        {"init", kInits[init]},
-                        {"asbuilt", std::string(sim::scenes::as_built_label(kVariants[v]))},
-                        {"noise", kNoise[noise]},
-                        {"tests", tests},
-                        {"init_success_rate", tests ? static_cast<double>(success) / static_cast<double>(tests) : 0.0},
-                        {"e_t_init_m", rms(et_i)},
-                        {"e_r_init_rad", rms(er_i)},
-                        {"e_t_icp_m", rms(et_c)},
-                        {"e_r_icp_rad", rms(er_c)},
-                        {"max_e_t_icp_m", et_c.empty() ? 0.0 : *std::max_element(et_c.begin(), et_c.end())},
-                        {"icp_tests", et_c.size()},
-                        {"icp_failures", icp_failures},
-                        {"failures", failures},
-                        {"corner_retries", retries},
-                        {"instrument_time_s_mean", mean_time}});
+        nlohmann::json set = {{"label", label},
+                              {"init", kInits[init]},
+                              {"asbuilt", std::string(sim::scenes::as_built_label(kVariants[v]))},
+                              {"noise", kNoise[noise]},
+                              {"tests", tests},
+                              {"init_success_rate", rate(success, tests)},
+                              {"init_reported_good_rate", rate(init_good, tests)},
+                              {"e_t_init_m", rms(et_i)},
+                              {"e_r_init_rad", rms(er_i)},
+                              {"e_t_init_all_m", rms(et_i_all)},
+                              {"e_r_init_all_rad", rms(er_i_all)},
+                              {"reported_good", reported_good},
+                              {"refused", refused},
+                              {"wrong_but_good", wrong_but_good},
+                              {"right_tests", right},
+                              {"false_alarm_rate", rate(right_refused, right)},
+                              {"e_t_icp_m", rms(et_c)},
+                              {"e_r_icp_rad", rms(er_c)},
+                              {"max_e_t_icp_m", max_of(et_c)},
+                              {"e_t_icp_all_m", rms(et_c_all)},
+                              {"e_r_icp_all_rad", rms(er_c_all)},
+                              {"max_e_t_icp_all_m", max_of(et_c_all)},
+                              {"icp_tests", et_c_all.size()},
+                              {"icp_failures", icp_failures},
+                              {"failures", failures},
+                              {"corner_retries", retries},
+                              {"instrument_time_s_mean", mean_time}};
+        if (opt.details) set["details"] = std::move(details);
+        sets.push_back(std::move(set));
       }
     }
   }
@@ -170,13 +215,17 @@ int run(const Options& opt) {
   std::printf("tachy-lab register-mcs: %zu test(s) per set (shard %zu/%zu), seed %llu, %s, %zu samples, %.1f s wall on %zu thread(s)\n",
               opt.tests, shard.index, shard.count, static_cast<unsigned long long>(opt.seed), opt.dof.c_str(), opt.samples,
               wall_s, workers);
-  std::printf("%-10s %5s %8s %11s %11s %11s %11s %11s %8s\n", "set", "tests", "success", "e_t init", "e_r init",
-              "e_t ICP", "e_r ICP", "max e_t ICP", "time s");
+  std::printf("errors: RMS over the tests reported good (init: its own verdict good)\n");
+  std::printf("%-10s %5s %8s %11s %11s %11s %11s %11s %5s %7s %5s %7s %8s\n", "set", "tests", "success", "e_t init",
+              "e_r init", "e_t ICP", "e_r ICP", "max e_t ICP", "good", "refused", "wrong", "f.alarm", "time s");
   for (const auto& s : sets) {
-    std::printf("%-10s %5zu %7.1f%% %11.3e %11.3e %11.3e %11.3e %11.3e %8.1f\n", s["label"].get<std::string>().c_str(),
-                s["tests"].get<std::size_t>(), 100.0 * s["init_success_rate"].get<double>(), s["e_t_init_m"].get<double>(),
+    std::printf("%-10s %5zu %7.1f%% %11.3e %11.3e %11.3e %11.3e %11.3e %5zu %7zu %5zu %6.1f%% %8.1f\n",
+                s["label"].get<std::string>().c_str(), s["tests"].get<std::size_t>(),
+                100.0 * s["init_success_rate"].get<double>(), s["e_t_init_m"].get<double>(),
                 s["e_r_init_rad"].get<double>(), s["e_t_icp_m"].get<double>(), s["e_r_icp_rad"].get<double>(),
-                s["max_e_t_icp_m"].get<double>(), s["instrument_time_s_mean"].get<double>());
+                s["max_e_t_icp_m"].get<double>(), s["reported_good"].get<std::size_t>(), s["refused"].get<std::size_t>(),
+                s["wrong_but_good"].get<std::size_t>(), 100.0 * s["false_alarm_rate"].get<double>(),
+                s["instrument_time_s_mean"].get<double>());
     if (!s["failures"].empty()) std::printf("           failures: %s\n", s["failures"].dump().c_str());
   }
   return 0;
@@ -190,6 +239,7 @@ const LabCommandRegistration kRegisterMcs{LabCommand{
       sub.add_option("--tests", opt->tests, "tests per set (thesis: 130)")->check(CLI::Range(std::size_t{1}, kMaxTests));
       sub.add_option("--seed", opt->seed, "seed of rooms, stations, noise and sample picks");
       sub.add_flag("--json", opt->json, "print the result as one JSON object");
+      sub.add_flag("--details", opt->details, "with --json: every test's errors, failure and verdicts per set");
       sub.add_option("--shard", opt->shard, "run the deterministic slice i of n of all tests (e.g. 2/4)");
       sub.add_option("--threads", opt->threads, "worker threads, each with its own simulator")->check(CLI::Range(1, 64));
       sub.add_option("--samples", opt->samples, "refinement samples per test (issue default 30)")

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "registration_trial.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <memory>
@@ -10,6 +12,7 @@
 #include <vector>
 
 #include "study_runner.hpp"
+#include "tachy/app/shot_uncertainty.hpp"
 #include "tachy/geometry/ray.hpp"
 #include "tachy/sim/instrument_profile.hpp"
 #include "tachy/sim/scene_raycaster.hpp"
@@ -83,6 +86,19 @@ TestOutcome run_registration_trial(const RegistrationTrialSpec& opt, TrialInit i
   const Vector3d station = T_true.translation();
   const auto t0 = inst.clock().now();
   const auto dof = core::pose_dof_from_string(opt.dof).value_or(core::PoseDof::k6);
+  core::RegistrationIntegrityOptions integrity;
+  integrity.sensor = app::shot_uncertainty(&inst, hal::EdmMode::standard);
+  const auto note_verdict = [&](const char* step, const core::Integrity& verdict, const Eigen::Isometry3d& pose) {
+    const auto error = core::pose_error(T_true, pose);
+    out.verdicts.push_back({{"step", step},
+                            {"e_t_m", error.translation_m},
+                            {"e_r_rad", error.rotation_rad},
+                            {"integrity", core::integrity_json(verdict)}});
+    if (verdict.good() || !out.failure.empty()) return;
+    std::string names;
+    for (const auto* c : verdict.failures()) names += (names.empty() ? "" : ", ") + c->name;
+    out.failure = fmt::format("{} refused: {}", step, names);
+  };
 
   // The room's corners the user can see, ceiling first, in a seeded order.
   std::vector<Vector3d> ceiling, floor;
@@ -117,20 +133,28 @@ TestOutcome run_registration_trial(const RegistrationTrialSpec& opt, TrialInit i
       out.failure = e->code;
       return out;
     }
-    T_init = std::get<core::PoseEstimate>(pose).T_cad_instrument;
+    const auto& estimate = std::get<core::PoseEstimate>(pose);
+    const auto verdict = timed([&] { return core::point_pairs_integrity(cad.get(), estimate, measured, cad_points, integrity); });
+    note_verdict("register.points", verdict, estimate.T_cad_instrument);
+    out.init_good = verdict.good();
+    T_init = estimate.T_cad_instrument;
   } else {
     if (ceiling.empty()) {
       out.failure = "no visible ceiling corner";
       return out;
     }
     // A user whose scan found no corner (not_a_corner: a pillar hid one of
-    // its walls) tries the next visible ceiling corner, at most kCornerAttempts.
-    std::optional<core::CornerRegistration> registered;
+    // its walls) or whose corner registration was refused tries the next
+    // visible ceiling corner, at most kCornerAttempts. A test refused on every
+    // attempt goes on with the first pose it would have installed, so that
+    // the study can tell a false alarm from a caught error.
+    std::optional<core::CornerRegistration> registered, first;
     for (std::size_t attempt = 0; attempt < std::min(kCornerAttempts, ceiling.size()) && !registered; ++attempt) {
       const Vector3d corner = ceiling[attempt];
       core::CornerRegistrationOptions co;
       co.dof = dof;
       co.radius_rad = std::clamp(kCornerFootprint_m / (corner - station).norm(), 0.02, 0.15);
+      co.integrity = integrity;
       auto created = timed([&] {
         return core::CornerRegistrationProcedure::create(cad, core::CornerByVertex{corner}, core::direction_to(T_true, corner), co);
       });
@@ -146,25 +170,42 @@ TestOutcome run_registration_trial(const RegistrationTrialSpec& opt, TrialInit i
       }
       auto result = timed([&] { return procedure.finish(); });
       if (auto* e = std::get_if<core::RegistrationError>(&result)) {
-        out.failure = e->code;
-        if (e->code != "not_a_corner") return out;
+        if (e->code != "not_a_corner") {
+          out.failure = e->code;
+          return out;
+        }
+        if (out.failure.empty()) out.failure = e->code;
         ++out.corner_retries;
         continue;
       }
-      registered = std::get<core::CornerRegistration>(result);
-      out.failure.clear();
+      auto& candidate = std::get<core::CornerRegistration>(result);
+      note_verdict("register.corner", candidate.integrity, candidate.pose.T_cad_instrument);
+      if (!first) first = candidate;
+      if (candidate.integrity.good()) {
+        registered = std::move(candidate);
+      } else {
+        ++out.corner_retries;
+      }
     }
-    if (!registered) return out;
+    if (registered) {
+      out.failure.clear();
+      out.init_good = true;
+    } else if (first) {
+      registered = std::move(first);
+    } else {
+      return out;
+    }
     T_init = registered->pose.T_cad_instrument;
   }
   out.init = core::pose_error(T_true, T_init);
   out.has_init = true;
-  out.init_ok = out.init.translation_m < kSuccessTranslation_m;
+  out.init_ok = out.init_good && out.init.translation_m < kSuccessTranslation_m;
 
   core::RefineProcedureOptions ro;
   ro.sampling.samples = opt.samples;
   ro.sampling.seed = mix_seed(opt.seed, 9000 + test);
   ro.icp.dof = dof;
+  ro.integrity = integrity;
   auto refine = timed([&] { return core::RefineProcedure::create(cad, T_init, pointing, profile.servo, ro); });
   if (auto* e = std::get_if<core::RegistrationError>(&refine)) {
     out.failure = "refine: " + e->code;
@@ -182,8 +223,11 @@ TestOutcome run_registration_trial(const RegistrationTrialSpec& opt, TrialInit i
     out.failure = "icp: " + e->code;
     return out;
   }
-  out.icp = core::pose_error(T_true, std::get<core::RefineRegistration>(fine).icp.T_cad_instrument);
+  const auto& refined = std::get<core::RefineRegistration>(fine);
+  note_verdict("register.refine", refined.integrity, refined.icp.T_cad_instrument);
+  out.icp = core::pose_error(T_true, refined.icp.T_cad_instrument);
   out.icp_ok = true;
+  out.reported_good = out.init_good && refined.integrity.good();
   return out;
 }
 

@@ -18,7 +18,12 @@
 
 namespace tachy::lab {
 
-inline constexpr double kSuccessTranslation_m = 0.05;  // issue #9: success = e_t < 5 cm after initialisation
+/// Table 6.3's success: e_t < 5 cm after the initialisation.
+inline constexpr double kSuccessTranslation_m = 0.05;
+/// A final pose is right within 1 cm and 1 mrad (eqn. 6.12 per test): what a
+/// good integrity verdict stands for (core::RegistrationIntegrityOptions).
+inline constexpr double kRightTranslation_m = 0.01;
+inline constexpr double kRightRotation_rad = 1e-3;
 
 /// What a test depends on besides its set and index.
 struct RegistrationTrialSpec {
@@ -30,17 +35,22 @@ struct RegistrationTrialSpec {
 enum class TrialInit { point_pairs, corner };  ///< the study's sets p and c
 
 struct TestOutcome {
-  bool has_init = false;  ///< the initialisation produced a pose
+  bool has_init = false;  ///< the initialisation produced a pose (installed or refused)
+  bool init_good = false; ///< … and its verdict was good (after the user's further corners)
   bool init_ok = false;   ///< … and it is within kSuccessTranslation_m
-  bool icp_ok = false;
-  std::string failure;
+  bool icp_ok = false;    ///< the refinement produced a pose (installed or refused)
+  /// Every step's verdict was good: the registration is reported good. A
+  /// refused test still carries the pose it would have installed (icp).
+  bool reported_good = false;
+  std::string failure;    ///< an error code, or the refusing step and its failed checks
+  nlohmann::json verdicts = nlohmann::json::array();  ///< {step, integrity} per step, in order
   core::PoseError init{}, icp{};
   double instrument_time_s = 0.0;  ///< virtual clock: what the shots would take on an instrument
   /// Wall time inside the registration procedures (planning, corner
   /// detection, pose estimation, sampling, TSP, ICP): the controller's share.
   /// Excludes the simulator's shots and the one-off CAD model build.
   double compute_s = 0.0;
-  std::size_t corner_retries = 0;  ///< scans that found no corner before the one used
+  std::size_t corner_retries = 0;  ///< scans that found no corner or were refused before the one used
 };
 
 /// Runs test `test` of set (init, variant, noise ∈ {0 noise-free, 1 thesis-mcs})

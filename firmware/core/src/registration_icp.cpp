@@ -59,6 +59,7 @@ Linearisation linearise(const CadModel& cad, std::span<const Vector3d> p, const 
     IcpSample& smp = samples[i];
     smp.p_instrument = p[i];
     smp.p_cad = T * p[i];
+    smp.normal_cad = Vector3d::Zero();
     const auto c = cad.bvh().closest_point(smp.p_cad, o.max_correspondence_m);
     if (!c) {
       smp.residual_m = 0.0;
@@ -67,6 +68,7 @@ Linearisation linearise(const CadModel& cad, std::span<const Vector3d> p, const 
     normals[i] = cad.mesh().normal(c->triangle);
     if (normals[i].isZero()) continue;
     paired[i] = true;
+    smp.normal_cad = normals[i];
     smp.closest_cad = c->point;
     smp.residual_m = normals[i].dot(smp.p_cad - c->point);
     abs_r.push_back(std::abs(smp.residual_m));

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "tachy/core/scan_paths.hpp"
 #include "tachy/geometry/spherical.hpp"
@@ -20,6 +21,24 @@ nlohmann::json frame_json(const CornerFrame& f) {
           {"z_axis", xyz(f.axes.col(2))}};
 }
 
+/// Each corner plane's inliers that are farther than `exclusion_m` from the
+/// other two planes.
+std::array<std::vector<Eigen::Vector3d>, 3> corner_fit_points(const MeasuredCorner& corner,
+                                                             const std::vector<Eigen::Vector3d>& points,
+                                                             double exclusion_m) {
+  std::array<std::vector<Eigen::Vector3d>, 3> out;
+  for (std::size_t k = 0; k < 3; ++k) {
+    for (const auto i : corner.planes[k].inliers) {
+      bool near_edge = false;
+      for (std::size_t j = 0; j < 3; ++j) {
+        near_edge = near_edge || (j != k && std::abs(corner.planes[j].plane.signed_distance_m(points[i])) < exclusion_m);
+      }
+      if (!near_edge) out[k].push_back(points[i]);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 RegistrationResult<CornerRegistrationProcedure> CornerRegistrationProcedure::create(std::shared_ptr<const CadModel> cad,
@@ -27,6 +46,9 @@ RegistrationResult<CornerRegistrationProcedure> CornerRegistrationProcedure::cre
                                                             const Direction& centre,
                                                             const CornerRegistrationOptions& options) {
   if (!cad) return RegistrationError{"no_cad_model", "no CAD model is loaded (cad.load or cad.upload first)"};
+  if (!(options.edge_exclusion_m >= 0.0) || !std::isfinite(options.edge_exclusion_m)) {
+    return RegistrationError{"invalid_params", "edge_exclusion_m must be finite and >= 0"};
+  }
   if (options.points < 9 || options.points > 1000) {
     return RegistrationError{"invalid_params",
                              fmt::format("points must be in [9, 1000] (three planes of three), got {}", options.points)};
@@ -77,15 +99,11 @@ RegistrationResult<CornerRegistration> CornerRegistrationProcedure::finish() con
   out.cad = cad_corner_;
   out.frame_pose = pose_from_corners(out.measured.frame, out.cad.frame, options_.dof);
   out.pose = out.frame_pose;
-  if (options_.corner_icp) {
-    std::array<std::vector<Eigen::Vector3d>, 3> on_plane;
-    for (std::size_t k = 0; k < 3; ++k) {
-      for (const auto i : out.measured.planes[k].inliers) on_plane[k].push_back(points[i]);
-    }
-    out.pose = refine_pose_on_corner(out.frame_pose, out.cad, on_plane);
-  }
+  out.fit_points = corner_fit_points(out.measured, points, options_.edge_exclusion_m);
+  if (options_.corner_icp) out.pose = refine_pose_on_corner(out.frame_pose, out.cad, out.fit_points);
   out.measured_points = points.size();
   out.missed_points = shots_.size() - points.size();
+  out.integrity = corner_registration_integrity(*cad_, out.cad, out.pose, out.fit_points, options_.integrity);
   return out;
 }
 
@@ -148,6 +166,7 @@ RegistrationResult<RefineRegistration> RefineProcedure::finish() const {
   out.candidates = plan_.candidate_count;
   out.planned_slew_s = plan_.planned_slew_s;
   out.given_order_slew_s = plan_.given_order_slew_s;
+  out.integrity = refine_integrity(*cad_, out.icp, options_.integrity);
   return out;
 }
 
@@ -168,7 +187,8 @@ nlohmann::json corner_registration_json(const CornerRegistration& r) {
           {"votes_negative", r.measured.votes_negative},
           {"measured_points", r.measured_points},
           {"missed_points", r.missed_points},
-          {"diagnostics", corner_diagnostics_json(r.measured.diagnostics)}};
+          {"diagnostics", corner_diagnostics_json(r.measured.diagnostics)},
+          {"integrity", integrity_json(r.integrity)}};
 }
 
 nlohmann::json refine_registration_json(const RefineRegistration& r) {
@@ -203,7 +223,8 @@ nlohmann::json refine_registration_json(const RefineRegistration& r) {
           {"candidates", r.candidates},
           {"planned_slew_s", r.planned_slew_s},
           {"given_order_slew_s", r.given_order_slew_s},
-          {"samples", std::move(samples)}};
+          {"samples", std::move(samples)},
+          {"integrity", integrity_json(r.integrity)}};
 }
 
 }  // namespace tachy::core

@@ -61,6 +61,7 @@ struct IcpSample {
   Eigen::Vector3d p_instrument = Eigen::Vector3d::Zero();
   Eigen::Vector3d p_cad = Eigen::Vector3d::Zero();        ///< the measured point under the final pose
   Eigen::Vector3d closest_cad = Eigen::Vector3d::Zero();  ///< its CAD correspondence
+  Eigen::Vector3d normal_cad = Eigen::Vector3d::Zero();   ///< the correspondence's unit normal (zero: none)
   double residual_m = 0.0;   ///< signed point-to-plane distance
   double weight = 0.0;       ///< final robust weight in [0, 1]
   bool rejected = false;     ///< weight 0 (outlier or no correspondence)

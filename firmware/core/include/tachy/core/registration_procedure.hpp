@@ -18,6 +18,7 @@
 #include "tachy/core/registration_coarse.hpp"
 #include "tachy/core/registration_corner.hpp"
 #include "tachy/core/registration_icp.hpp"
+#include "tachy/core/registration_integrity.hpp"
 #include "tachy/core/registration_sampling.hpp"
 
 namespace tachy::core {
@@ -33,17 +34,28 @@ struct CornerRegistrationOptions {
   PoseDof dof = PoseDof::k6;
   /// Refine the frame match on the CAD corner's planes (refine_pose_on_corner).
   bool corner_icp = true;
+  /// Plane inliers closer than this to another of the corner's planes (near
+  /// one of its edges) are left out of the corner fit and its verdict: the
+  /// RANSAC band takes points of the neighbouring plane and of rounded
+  /// as-built edges there (docs/results.md, "Registration"), metres, ≥ 0.
+  double edge_exclusion_m = 0.05;
   CornerEstimationOptions estimation;
   CadCornerOptions cad_corner;
+  /// The a-priori σ and limits of the verdict (registration_integrity.hpp).
+  RegistrationIntegrityOptions integrity;
 };
 
 struct CornerRegistration {
   PoseEstimate pose;              ///< final (after the corner ICP when enabled)
   PoseEstimate frame_pose;        ///< from the frame match alone (eqn. 6.1)
+  /// The points of the corner fit per plane (x, y, z order, instrument frame).
+  std::array<std::vector<Eigen::Vector3d>, 3> fit_points;
   MeasuredCorner measured;
   CadCorner cad;
   std::size_t measured_points = 0;
   std::size_t missed_points = 0;
+  /// Whether the pose may be installed (corner_registration_integrity).
+  Integrity integrity;
 };
 
 /// Circle scan around a corner (eqn. 6.2), then §6.1.3 and the frame match.
@@ -63,7 +75,8 @@ class CornerRegistrationProcedure {
   std::optional<Direction> next() const;
   /// The shot at next(): a point, or nullopt for no target. Ignored when done.
   void record(const std::optional<MeasuredPoint>& shot);
-  /// Errors: those of estimate_corner (not_a_corner …).
+  /// Errors: those of estimate_corner (not_a_corner …). A result comes
+  /// with its verdict; one that is not good must not be installed.
   RegistrationResult<CornerRegistration> finish() const;
   const CadCorner& cad_corner() const { return cad_corner_; }
 
@@ -82,6 +95,7 @@ struct RefineProcedureOptions {
   IcpOptions icp;
   /// Replacement shots for samples that returned no target, at most.
   std::size_t max_replacements = 30;
+  RegistrationIntegrityOptions integrity;
 };
 
 struct RefineRegistration {
@@ -95,6 +109,8 @@ struct RefineRegistration {
   std::size_t candidates = 0;
   double planned_slew_s = 0.0;
   double given_order_slew_s = 0.0;
+  /// Whether the pose may be installed (refine_integrity).
+  Integrity integrity;
 };
 
 /// CAD-guided samples from a coarse pose (§6.1.5–6.1.6), then ICP (§6.1.7).
@@ -111,7 +127,8 @@ class RefineProcedure {
   std::size_t steps_done() const { return done_; }
   std::optional<Direction> next() const;
   void record(const std::optional<MeasuredPoint>& shot);
-  /// Errors: those of refine_icp (too_few_points, degenerate_geometry …).
+  /// Errors: those of refine_icp (too_few_points, degenerate_geometry …). A
+  /// result comes with its verdict; one that is not good must not be installed.
   RegistrationResult<RefineRegistration> finish() const;
   const SamplePlan& plan() const { return plan_; }
 
@@ -130,7 +147,8 @@ class RefineProcedure {
   std::vector<SampleTarget> point_targets_;
 };
 
-/// JSON of the results, as register.corner / register.refine report them.
+/// JSON of the results, as register.corner / register.refine report them
+/// (with "integrity": integrity_json of the verdict).
 nlohmann::json corner_registration_json(const CornerRegistration& r);
 nlohmann::json refine_registration_json(const RefineRegistration& r);
 
