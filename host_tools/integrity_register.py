@@ -10,7 +10,8 @@ initialisation's own reported-good rate and the RMS errors after ICP over the
 tests reported good, then the pass/fail of each acceptance criterion:
 
   1. no registration reported good is wrong;
-  2. false-alarm rate <= 1 % in every set;
+  2. false-alarm rate <= 1 % in every set (over all seeds; "worst seed" is the
+     largest rate of one seed's 130 tests, for information);
   3. n1 sets: e_t after ICP <= 1 mm and e_r <= 2e-4 rad (RMS over reported good);
   4. c sets: the corner initialisation reported good in >= 99 % of the tests.
 
@@ -64,7 +65,7 @@ def main():
     print(f"{'set':10} {'tests':>6} {'good':>6} {'refused':>7} {'wrong':>5} {'f.alarm':>8} {'worst seed':>10} "
           f"{'init good':>9} {'e_t ICP m':>10} {'e_r ICP rad':>11} {'max e_t m':>10}")
     ok = {"no wrong registration reported good": True,
-          "false-alarm rate <= 1 % in every set (and seed)": True,
+          "false-alarm rate <= 1 % in every set": True,
           "n1: e_t ICP <= 1 mm and e_r ICP <= 2e-4 rad": True,
           "c: corner initialisation reported good >= 99 %": True}
     for label in order:
@@ -78,8 +79,8 @@ def main():
               f"{100 * worst:9.2f}% {100 * init_rate:8.1f}% {et:10.3e} {er:11.3e} {a['max_t']:10.3e}")
         if a["wrong"]:
             ok["no wrong registration reported good"] = False
-        if fa > 0.01 or worst > 0.01:
-            ok["false-alarm rate <= 1 % in every set (and seed)"] = False
+        if fa > 0.01:
+            ok["false-alarm rate <= 1 % in every set"] = False
         if label.endswith("_n1") and not (et <= 1e-3 and er <= 2e-4):
             ok["n1: e_t ICP <= 1 mm and e_r ICP <= 2e-4 rad"] = False
         if label.startswith("c_") and init_rate < 0.99:

@@ -14,9 +14,14 @@
 //   c: the user aims at a visible ceiling corner; a circle scan (eqn. 6.2,
 //      40 points, radius ≈ 0.35 m at the corner's distance) and §6.1.3,
 //      matched to the CAD corner picked by vertex.
-// Then the refinement (30 samples, Tukey ICP). Errors e_t, e_r (eqn. 6.12) are
-// RMS over all tests of a set; a test whose initialisation fails counts as a
-// failure (init_success_rate) and is left out of the RMS, reported as such.
+// Then the refinement (30 samples, Tukey ICP). Every step's integrity verdict
+// (core/registration_integrity.hpp) decides whether the registration is
+// reported good; a refused corner sends the user to the next corner, a test
+// refused for good still yields the pose it would have installed, so that
+// false alarms (refused, yet within 1 cm and 1 mrad) and wrong poses reported
+// good can be counted. Errors e_t, e_r (eqn. 6.12) are RMS over the tests
+// reported good (init: its own verdict good); the *_all_* figures are over all
+// tests with a pose.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -67,6 +72,7 @@ struct Options {
   std::size_t samples = 30;
   std::string dof = "6dof";
   bool details = false;
+  double edge_exclusion_m = 0.05;
 };
 
 
@@ -101,7 +107,7 @@ int run(const Options& opt) {
     boost::asio::io_context io;
     for (std::size_t i = w; i < items.size(); i += n) {
       const Item& it = items[i];
-      results[i] = run_registration_trial({opt.seed, opt.samples, opt.dof},
+      results[i] = run_registration_trial({opt.seed, opt.samples, opt.dof, opt.edge_exclusion_m},
                                           it.init == 0 ? TrialInit::point_pairs : TrialInit::corner,
                                           kVariants[it.variant], it.noise, it.test, io);
     }
@@ -207,6 +213,7 @@ int run(const Options& opt) {
                                         {"seed", opt.seed},
                                         {"shard", opt.shard},
                                         {"samples", opt.samples},
+                                        {"edge_exclusion_m", opt.edge_exclusion_m},
                                         {"dof", opt.dof}})
                             .dump()
                             .c_str());
@@ -240,6 +247,9 @@ const LabCommandRegistration kRegisterMcs{LabCommand{
       sub.add_option("--seed", opt->seed, "seed of rooms, stations, noise and sample picks");
       sub.add_flag("--json", opt->json, "print the result as one JSON object");
       sub.add_flag("--details", opt->details, "with --json: every test's errors, failure and verdicts per set");
+      sub.add_option("--edge-exclusion", opt->edge_exclusion_m,
+                     "corner fit: leave out plane inliers closer than this to another corner plane, m (0: none)")
+          ->check(CLI::Range(0.0, 1.0));
       sub.add_option("--shard", opt->shard, "run the deterministic slice i of n of all tests (e.g. 2/4)");
       sub.add_option("--threads", opt->threads, "worker threads, each with its own simulator")->check(CLI::Range(1, 64));
       sub.add_option("--samples", opt->samples, "refinement samples per test (issue default 30)")

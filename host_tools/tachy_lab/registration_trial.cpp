@@ -155,6 +155,7 @@ TestOutcome run_registration_trial(const RegistrationTrialSpec& opt, TrialInit i
       co.dof = dof;
       co.radius_rad = std::clamp(kCornerFootprint_m / (corner - station).norm(), 0.02, 0.15);
       co.integrity = integrity;
+      co.edge_exclusion_m = opt.edge_exclusion_m;
       auto created = timed([&] {
         return core::CornerRegistrationProcedure::create(cad, core::CornerByVertex{corner}, core::direction_to(T_true, corner), co);
       });

@@ -30,6 +30,8 @@ struct RegistrationTrialSpec {
   std::uint64_t seed = 1;
   std::size_t samples = 30;  ///< refinement samples
   std::string dof = "6dof";  ///< "6dof" or "4dof"
+  /// CornerRegistrationOptions::edge_exclusion_m (0: every RANSAC inlier in the corner fit).
+  double edge_exclusion_m = 0.05;
 };
 
 enum class TrialInit { point_pairs, corner };  ///< the study's sets p and c

@@ -5,6 +5,7 @@
 // checked against the simulator's true station pose.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
@@ -92,8 +93,14 @@ TEST_CASE("register corner then refine puts the lab station within its stated un
   CHECK(coarse["measurement_ids"].size() == coarse["measured_points"].get<std::size_t>());
   CHECK(expect_ok(client->call("station.get"))["origin"]["source"] == "register.corner");
 
-  const auto fine = run_job(*client, "register.refine", {{"samples", 30}});
+  // The lab's 30 samples leave the rotation about 3e-4 rad (1σ) uncertain,
+  // at the refusal limit of its 1 mrad tolerance (PROTOCOL.md §4.10): one
+  // retry with a fresh, larger pick is asked for.
+  const auto fine = run_job(*client, "register.refine", {{"samples", 30}, {"retries", 1}});
   REQUIRE(fine.contains("pose"));
+  CHECK(fine["integrity"]["verdict"] == "good");
+  REQUIRE(fine["attempts"].is_array());
+  CHECK(fine["attempts"].back()["outcome"]["verdict"] == "good");
   const auto fine_error = core::pose_error(T_true, pose_from_json(fine["pose"]));
   MESSAGE("after ICP: e_t " << fine_error.translation_m << " m, e_r " << fine_error.rotation_rad << " rad, rms "
                             << fine["rms_m"] << " m, instrument time " << fine["instrument_time_s"] << " s");
@@ -171,6 +178,27 @@ TEST_CASE("register.points solves eqn. 6.1 from three measured directions with k
   CHECK(result["residuals_m"].size() == cad_points.size());
   CHECK(result["dof"] == "4dof");
 
+  CHECK(result["integrity"]["verdict"] == "good");
+
+  SUBCASE("a mismatched pair: the pose is refused, not installed, and the error says why") {
+    const auto before = expect_ok(client->call("station.get"));
+    auto wrong = pairs;
+    wrong[3]["cad"] = {{"x", 6.0}, {"y", 4.0}, {"z", 0.5}};  // another point than the one aimed at
+    const auto job = expect_ok(client->call("register.points", {{"pairs", wrong}, {"dof", "4dof"}}));
+    CHECK(wait_for_job_end(*client, job["job_id"].get<std::uint64_t>(), 20000)["state"] == "failed");
+    const auto refused = expect_ok(client->call("job.result", {{"job_id", job["job_id"]}}));
+    CHECK(refused["error"]["code"] == "registration_unreliable");
+    const auto& data = refused["error_data"];
+    CHECK(data["step"] == "register.points");
+    CHECK(data["integrity"]["verdict"] == "failed");
+    CHECK(std::find(data["failed"].begin(), data["failed"].end(), "sigma0_ratio") != data["failed"].end());
+    CHECK_FALSE(data["advice"].get<std::string>().empty());
+    CHECK(data["registration"].contains("pose"));
+    // Nothing installed: the station is still the one of the good registration.
+    const auto after = expect_ok(client->call("station.get"));
+    CHECK(after["pose"] == before["pose"]);
+    CHECK(after["origin"] == before["origin"]);
+  }
   SUBCASE("fewer than three pairs are refused before anything moves") {
     pairs.erase(pairs.begin() + 1, pairs.end());
     CHECK(error_code_of(client->call("register.points", {{"pairs", pairs}})) == "invalid_params");

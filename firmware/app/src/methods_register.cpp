@@ -5,7 +5,13 @@
 // register-mcs runs — through the job context, so every shot is journalled
 // with the job id and a stop ends the job within one instrument operation.
 // A successful job installs its pose as the station pose: later measurements
-// and journal records then carry CAD coordinates too.
+// and journal records then carry CAD coordinates too. Every result carries the
+// integrity verdict of its step (core/registration_integrity.hpp), computed
+// against the a-priori σ of the shots (app/shot_uncertainty.hpp); a pose whose
+// verdict fails is never installed: the job fails with registration_unreliable
+// (icp_diverged when ICP did not converge) and the verdict, what failed and
+// what to do in its data. register.refine may try again with a fresh sample
+// pick ({retries}).
 //
 // The procedures' own computation (corner estimation, visibility, sample
 // picking, ICP) runs inline: milliseconds on the models the controller
@@ -13,11 +19,13 @@
 #include <boost/asio/awaitable.hpp>
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
 #include "tachy/app/registration_state.hpp"
 #include "tachy/app/session.hpp"
+#include "tachy/app/shot_uncertainty.hpp"
 #include "tachy/app/utc_time.hpp"
 #include "tachy/core/registration_procedure.hpp"
 #include "tachy/geometry/angles.hpp"
@@ -39,6 +47,8 @@ using protocol::RpcFailure;
 constexpr std::array<std::string_view, 2> kDofNames{"6dof", "4dof"};
 constexpr std::array<std::string_view, 3> kLossNames{"tukey", "huber", "least_squares"};
 constexpr std::size_t kMaxPointPairs = 100;
+/// register.refine's retries at most: each is a full set of samples.
+constexpr std::int64_t kMaxRefineRetries = 3;
 /// Where a refinement's TSP tour starts when the pointing is unknown.
 constexpr core::Direction kLevelPointing{0.0, kPi / 2};
 
@@ -56,6 +66,34 @@ core::Direction read_direction(ParamReader& p) {
 Eigen::Vector3d read_xyz(ParamReader& p) { return {p.number("x"), p.number("y"), p.number("z")}; }
 
 JobError job_error(const core::RegistrationError& e) { return JobError{e.code, e.message, e.data}; }
+
+/// The job error of a step whose verdict failed: icp_diverged when ICP did
+/// not converge, registration_unreliable otherwise; nothing was installed.
+JobError refusal(std::string_view step, const core::Integrity& verdict, nlohmann::json registration,
+                 nlohmann::json extra = nlohmann::json::object()) {
+  const nlohmann::json integrity = core::integrity_json(verdict);
+  const bool diverged = verdict.find("converged") != nullptr && !verdict.find("converged")->passed();
+  nlohmann::json data = {{"step", step},
+                         {"integrity", integrity},
+                         {"failed", integrity["failed"]},
+                         {"advice", core::registration_advice(verdict)},
+                         {"registration", std::move(registration)}};
+  data.update(extra);
+  return JobError{diverged ? "icp_diverged" : "registration_unreliable",
+                  fmt::format("{}: the pose is not installed, its integrity checks failed: {}", step,
+                              core::failure_summary(verdict)),
+                  std::move(data)};
+}
+
+/// The integrity options of a job: the shots' a-priori σ in its EDM mode and
+/// the request's stated CAD deviation.
+core::RegistrationIntegrityOptions integrity_options(const sim::SimInstrument* simulator, hal::EdmMode mode,
+                                                     ParamReader& p) {
+  core::RegistrationIntegrityOptions o;
+  o.sensor = shot_uncertainty(simulator, mode);
+  if (auto sigma = p.optional_number_in("model_sigma_m", 0.0, 1.0)) o.model_sigma_m = *sigma;
+  return o;
+}
 
 /// A shot for the registration: a point, nullopt for no target, or the error
 /// that ends the job.
@@ -99,8 +137,8 @@ struct PointPair {
 };
 
 JobBody points_body(std::vector<PointPair> pairs, core::PoseDof dof, hal::EdmMode mode,
-                    std::shared_ptr<RegistrationState> state) {
-  return [pairs, dof, mode, state](JobContext& job) -> asio::awaitable<JobOutcome> {
+                    core::RegistrationIntegrityOptions integrity, std::shared_ptr<RegistrationState> state) {
+  return [pairs, dof, mode, integrity, state](JobContext& job) -> asio::awaitable<JobOutcome> {
     const std::uint64_t generation = state->cad_generation;
     std::vector<Eigen::Vector3d> measured, cad_points;
     std::vector<std::uint64_t> ids;
@@ -121,16 +159,20 @@ JobBody points_body(std::vector<PointPair> pairs, core::PoseDof dof, hal::EdmMod
     auto pose = core::pose_from_point_pairs(measured, cad_points, dof);
     if (auto* e = std::get_if<core::RegistrationError>(&pose)) co_return job_error(*e);
     const auto& estimate = std::get<core::PoseEstimate>(pose);
+    const auto verdict = core::point_pairs_integrity(state->cad.get(), estimate, measured, cad_points, integrity);
+    nlohmann::json out{{"pose", core::pose_json(estimate.T_cad_instrument)},
+                       {"dof", core::to_string(estimate.dof)},
+                       {"residuals_m", estimate.residuals_m},
+                       {"rms_m", estimate.rms_m},
+                       {"integrity", core::integrity_json(verdict)},
+                       {"measurement_ids", ids}};
+    if (!verdict.good()) co_return refusal("register.points", verdict, std::move(out));
     if (auto refused = install_pose(job, *state, generation, estimate.T_cad_instrument,
                                     {{"source", "register.points"}, {"dof", core::to_string(dof)}})) {
       co_return *refused;
     }
-    co_return nlohmann::json{{"pose", core::pose_json(estimate.T_cad_instrument)},
-                             {"dof", core::to_string(estimate.dof)},
-                             {"residuals_m", estimate.residuals_m},
-                             {"rms_m", estimate.rms_m},
-                             {"measurement_ids", ids},
-                             {"instrument_time_s", job.instrument_time_s()}};
+    out["instrument_time_s"] = job.instrument_time_s();
+    co_return out;
   };
 }
 
@@ -156,12 +198,13 @@ JobBody corner_body(core::CornerRegistrationProcedure procedure, hal::EdmMode mo
     auto finished = procedure.finish();
     if (auto* e = std::get_if<core::RegistrationError>(&finished)) co_return job_error(*e);
     const auto& registration = std::get<core::CornerRegistration>(finished);
+    nlohmann::json out = core::corner_registration_json(registration);
+    out["measurement_ids"] = ids;
+    if (!registration.integrity.good()) co_return refusal("register.corner", registration.integrity, std::move(out));
     if (auto refused = install_pose(job, *state, generation, registration.pose.T_cad_instrument,
                                     {{"source", "register.corner"}, {"dof", core::to_string(registration.pose.dof)}})) {
       co_return *refused;
     }
-    nlohmann::json out = core::corner_registration_json(registration);
-    out["measurement_ids"] = ids;
     out["instrument_time_s"] = job.instrument_time_s();
     co_return out;
   };
@@ -202,9 +245,27 @@ std::variant<core::CadCornerSelection, RpcFailure> read_cad_corner(ParamReader& 
 
 // --- register.refine -------------------------------------------------------
 
-JobBody refine_body(core::RefineProcedureOptions options, hal::EdmMode mode,
+/// One refinement attempt's summary, as result and error list them.
+nlohmann::json attempt_json(std::size_t attempt, const core::RefineProcedureOptions& options, const nlohmann::json& outcome) {
+  return {{"attempt", attempt}, {"seed", options.sampling.seed}, {"samples", options.sampling.samples}, {"outcome", outcome}};
+}
+
+nlohmann::json attempt_options_error(std::size_t attempt, const core::RefineProcedureOptions& options,
+                                     const core::RegistrationError& e) {
+  return attempt_json(attempt, options, {{"error", e.code}, {"summary", e.message}});
+}
+
+/// The next attempt after a refused one: a fresh pick (another seed) with
+/// half as many samples again, up to kMaxRefineSamples.
+core::RefineProcedureOptions next_attempt(core::RefineProcedureOptions o) {
+  o.sampling.seed += 1;
+  o.sampling.samples = std::min(core::kMaxRefineSamples, o.sampling.samples + o.sampling.samples / 2);
+  return o;
+}
+
+JobBody refine_body(core::RefineProcedureOptions options, std::size_t retries, hal::EdmMode mode,
                     std::shared_ptr<RegistrationState> state) {
-  return [options, mode, state](JobContext& job) -> asio::awaitable<JobOutcome> {
+  return [options, retries, mode, state](JobContext& job) -> asio::awaitable<JobOutcome> {
     const std::uint64_t generation = state->cad_generation;
     const auto coarse = job.station_pose();
     if (!state->cad || !coarse) {
@@ -212,32 +273,58 @@ JobBody refine_body(core::RefineProcedureOptions options, hal::EdmMode mode,
                                                    "one failed, or the pose was cleared"
                                                  : "the CAD model went away before the job started"};
     }
-    auto created = core::RefineProcedure::create(state->cad, *coarse, job.last_pointing().value_or(kLevelPointing),
-                                                 job.servo(), options);
-    if (auto* e = std::get_if<core::RegistrationError>(&created)) co_return job_error(*e);
-    auto& procedure = std::get<core::RefineProcedure>(created);
-    job.progress(0, procedure.total_steps());
     std::vector<std::uint64_t> ids;
-    while (auto direction = procedure.next()) {
-      auto shot = co_await shoot(job, *direction, mode, ids, fmt::format("refinement sample {}", procedure.steps_done()));
-      if (auto* error = std::get_if<JobError>(&shot)) co_return *error;
-      procedure.record(std::get<std::optional<core::MeasuredPoint>>(shot));
-      job.progress(procedure.steps_done(), procedure.total_steps());
+    nlohmann::json attempts = nlohmann::json::array();
+    core::RefineProcedureOptions attempt_options = options;
+    for (std::size_t attempt = 0;; ++attempt, attempt_options = next_attempt(attempt_options)) {
+      const bool last = attempt >= retries;
+      auto created = core::RefineProcedure::create(state->cad, *coarse, job.last_pointing().value_or(kLevelPointing),
+                                                   job.servo(), attempt_options);
+      if (auto* e = std::get_if<core::RegistrationError>(&created)) co_return job_error(*e);
+      auto& procedure = std::get<core::RefineProcedure>(created);
+      job.progress(0, procedure.total_steps());
+      while (auto direction = procedure.next()) {
+        auto shot = co_await shoot(job, *direction, mode, ids, fmt::format("refinement sample {}", procedure.steps_done()));
+        if (auto* error = std::get_if<JobError>(&shot)) co_return *error;
+        procedure.record(std::get<std::optional<core::MeasuredPoint>>(shot));
+        job.progress(procedure.steps_done(), procedure.total_steps());
+      }
+      auto finished = procedure.finish();
+      if (auto* e = std::get_if<core::RegistrationError>(&finished)) {
+        // Too few usable samples or a degenerate pick: another pick may do.
+        attempts.push_back(attempt_options_error(attempt, attempt_options, *e));
+        if (last) {
+          JobError error = job_error(*e);
+          error.data["attempts"] = attempts;
+          co_return error;
+        }
+        continue;
+      }
+      const auto& registration = std::get<core::RefineRegistration>(finished);
+      nlohmann::json out = core::refine_registration_json(registration);
+      attempts.push_back(attempt_json(attempt, attempt_options,
+                                      {{"verdict", out["integrity"]["verdict"]},
+                                       {"failed", out["integrity"]["failed"]},
+                                       {"summary", core::failure_summary(registration.integrity)}}));
+      if (!registration.integrity.good()) {
+        if (last) {
+          out["measurement_ids"] = ids;
+          co_return refusal("register.refine", registration.integrity, std::move(out), {{"attempts", attempts}});
+        }
+        continue;
+      }
+      if (auto refused = install_pose(job, *state, generation, registration.icp.T_cad_instrument,
+                                      {{"source", "register.refine"},
+                                       {"dof", core::to_string(registration.icp.dof)},
+                                       {"uncertainty", out["uncertainty"]},
+                                       {"rms_m", registration.icp.rms_m}})) {
+        co_return *refused;
+      }
+      out["attempts"] = attempts;
+      out["measurement_ids"] = ids;
+      out["instrument_time_s"] = job.instrument_time_s();
+      co_return out;
     }
-    auto finished = procedure.finish();
-    if (auto* e = std::get_if<core::RegistrationError>(&finished)) co_return job_error(*e);
-    const auto& registration = std::get<core::RefineRegistration>(finished);
-    nlohmann::json out = core::refine_registration_json(registration);
-    if (auto refused = install_pose(job, *state, generation, registration.icp.T_cad_instrument,
-                                    {{"source", "register.refine"},
-                                     {"dof", core::to_string(registration.icp.dof)},
-                                     {"uncertainty", out["uncertainty"]},
-                                     {"rms_m", registration.icp.rms_m}})) {
-      co_return *refused;
-    }
-    out["measurement_ids"] = ids;
-    out["instrument_time_s"] = job.instrument_time_s();
-    co_return out;
   };
 }
 
@@ -261,12 +348,13 @@ void register_registration_job_methods(MethodTable& methods, Services& services,
                                        std::shared_ptr<RegistrationState> state) {
   using namespace register_detail;
   Controller& controller = services.controller;
+  const sim::SimInstrument* simulator = services.sim;
 
   methods.add({"register.points",
                "coarse registration from >= 3 measured directions with known CAD points (eqn. 6.1) "
-               "{pairs: [{hz, v, cad: {x, y, z}}, ...], dof?: 6dof|4dof, mode?} -> {job_id}",
+               "{pairs: [{hz, v, cad: {x, y, z}}, ...], dof?: 6dof|4dof, mode?, model_sigma_m?, point_sigma_m?} -> {job_id}",
                true},
-              [state, &controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+              [state, &controller, simulator](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
                 ParamReader p{params};
                 auto pair_readers = p.object_array("pairs", 3, kMaxPointPairs);
                 std::vector<PointPair> pairs;
@@ -277,18 +365,20 @@ void register_registration_job_methods(MethodTable& methods, Services& services,
                 }
                 const core::PoseDof dof = read_dof(p);
                 const hal::EdmMode mode = read_edm_mode(p, "mode");
+                auto integrity = integrity_options(simulator, mode, p);
+                if (auto sigma = p.optional_number_in("point_sigma_m", 0.0, 1.0)) integrity.point_sigma_m = *sigma;
                 if (auto failure = p.finish()) co_return *failure;
                 const std::size_t total = pairs.size();  // before the move below
                 co_return controller.submit_job("register.points", params, total,
-                                                points_body(std::move(pairs), dof, mode, state));
+                                                points_body(std::move(pairs), dof, mode, integrity, state));
               });
 
   methods.add({"register.corner",
                "coarse registration from a circle scan around a room corner (thesis 6.1.2-6.1.3) {target: {hz, v}, "
                "cad_corner: {vertex: {x, y, z}} | {near: {x, y, z}, radius_m?} | {faces: [id, id, id]}, points?, "
-               "radius_rad?, dof?, corner_icp?, mode?} -> {job_id}",
+               "radius_rad?, dof?, corner_icp?, edge_exclusion_m?, mode?, model_sigma_m?} -> {job_id}",
                true},
-              [state, &controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+              [state, &controller, simulator](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
                 ParamReader p{params};
                 auto target = p.object("target");
                 const core::Direction centre = read_direction(target);
@@ -299,7 +389,9 @@ void register_registration_job_methods(MethodTable& methods, Services& services,
                 if (auto r = p.optional_number_in("radius_rad", 0.005, 0.5)) options.radius_rad = *r;
                 options.dof = read_dof(p);
                 if (auto icp = p.optional_boolean("corner_icp")) options.corner_icp = *icp;
+                if (auto edge = p.optional_number_in("edge_exclusion_m", 0.0, 1.0)) options.edge_exclusion_m = *edge;
                 const hal::EdmMode mode = read_edm_mode(p, "mode");
+                options.integrity = integrity_options(simulator, mode, p);
                 if (auto failure = p.finish()) co_return *failure;
                 if (auto* failure = std::get_if<RpcFailure>(&selection)) co_return *failure;
                 if (!state->cad) co_return no_cad_model();
@@ -315,9 +407,10 @@ void register_registration_job_methods(MethodTable& methods, Services& services,
 
   methods.add({"register.refine",
                "refine the station pose by CAD-guided samples, TSP-ordered, and point-to-plane ICP (thesis "
-               "6.1.5-6.1.7) {samples?: 30, dof?, loss?: tukey|huber|least_squares, edge_margin_m?, mode?} -> {job_id}",
+               "6.1.5-6.1.7) {samples?: 30, dof?, loss?: tukey|huber|least_squares, edge_margin_m?, retries?: 0..3, mode?, "
+               "model_sigma_m?} -> {job_id}",
                true},
-              [state, &controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+              [state, &controller, simulator](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
                 ParamReader p{params};
                 core::RefineProcedureOptions options;
                 if (auto n = p.optional_integer("samples", 6, static_cast<std::int64_t>(core::kMaxRefineSamples))) {
@@ -328,7 +421,9 @@ void register_registration_job_methods(MethodTable& methods, Services& services,
                   options.icp.loss = *core::robust_loss_from_string(*loss);
                 }
                 if (auto margin = p.optional_number_in("edge_margin_m", 0.0, 5.0)) options.sampling.edge_margin_m = *margin;
+                const auto retries = p.optional_integer("retries", 0, kMaxRefineRetries);
                 const hal::EdmMode mode = read_edm_mode(p, "mode");
+                options.integrity = integrity_options(simulator, mode, p);
                 if (auto failure = p.finish()) co_return *failure;
                 if (!state->cad) co_return no_cad_model();
                 if (!controller.station_pose() && !coarse_registration_pending(controller)) {
@@ -337,7 +432,8 @@ void register_registration_job_methods(MethodTable& methods, Services& services,
                                             "or register.points, or give one with station.set, first");
                 }
                 co_return controller.submit_job("register.refine", params, options.sampling.samples,
-                                                refine_body(options, mode, state));
+                                                refine_body(options, static_cast<std::size_t>(retries.value_or(0)), mode,
+                                                            state));
               });
 }
 

@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace tachy::core {
 namespace {
@@ -119,7 +120,8 @@ std::optional<RobustLoss> robust_loss_from_string(std::string_view text) {
 RegistrationResult<IcpResult> refine_icp(const CadModel& cad, std::span<const Vector3d> p,
                                          const Eigen::Isometry3d& T_initial, const IcpOptions& o) {
   if (!(o.tukey_c > 0.0) || !(o.huber_k > 0.0) || !(o.min_scale_m > 0.0) || !(o.start_scale_m >= 0.0) || !(o.max_correspondence_m > 0.0) ||
-      o.max_iterations < 1 || o.max_iterations > 1000 || !(o.translation_tol_m > 0.0) || !(o.rotation_tol_rad > 0.0)) {
+      o.max_iterations < 1 || o.max_iterations > 1000 || !(o.translation_tol_m > 0.0) || !(o.rotation_tol_rad > 0.0) ||
+      !(o.relative_step_tol >= 0.0)) {
     return RegistrationError{"invalid_params", "ICP options out of range (all scales > 0, 1 <= max_iterations <= 1000)"};
   }
   for (const auto& x : p) {
@@ -169,7 +171,11 @@ RegistrationResult<IcpResult> refine_icp(const CadModel& cad, std::span<const Ve
     // Rotation about the current station position: the position moves by δ only.
     T.linear() = dR * T.linear();
     T.translation() += delta;
-    if (delta.norm() < o.translation_tol_m && angle < o.rotation_tol_rad) {
+    const double redundancy = lin.weight_sum - dim;
+    const double sigma0_sq = redundancy > 0.0 ? lin.weighted_ss / redundancy : 0.0;
+    out.last_step_sigmas = sigma0_sq > 0.0 ? std::sqrt(std::max(0.0, x.dot(lin.normal * x)) / sigma0_sq)
+                                           : std::numeric_limits<double>::infinity();
+    if ((delta.norm() < o.translation_tol_m && angle < o.rotation_tol_rad) || out.last_step_sigmas < o.relative_step_tol) {
       out.converged = true;
       break;
     }

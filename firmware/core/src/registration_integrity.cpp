@@ -109,14 +109,20 @@ std::size_t blocked_sight_lines(const CadModel& cad, const Vector3d& station_cad
     const double length = towards.norm();
     if (!(length > margin_m)) continue;  // closer than the margin: nothing to test
     const Vector3d end = station_cad + towards * ((length - margin_m) / length);
-    if (cad.bvh().occluded(geometry::make_segment_ray(station_cad, end))) ++blocked;
+    const auto hit = cad.bvh().intersect(geometry::make_segment_ray(station_cad, end));
+    if (!hit) continue;
+    // A point seen at a grazing angle may lie a little behind its own
+    // surface (noise, as-built): a hit on a surface whose plane the point
+    // lies on (within the margin) does not block it.
+    const Vector3d at = station_cad + towards * (hit->t_m / length);
+    if (std::abs(cad.mesh().normal(hit->triangle).dot(p - at)) > margin_m) ++blocked;
   }
   return blocked;
 }
 
 Integrity corner_registration_integrity(const CadModel& cad, const CadCorner& cad_corner, const PoseEstimate& pose,
                                         const std::array<std::vector<Vector3d>, 3>& on_plane,
-                                        const RegistrationIntegrityOptions& o) {
+                                        std::span<const Vector3d> scan_points, const RegistrationIntegrityOptions& o) {
   Integrity out;
   const double z = two_sided_normal_quantile(o.false_alarm_rate);
   const Eigen::Isometry3d& T = pose.T_cad_instrument;
@@ -204,6 +210,20 @@ Integrity corner_registration_integrity(const CadModel& cad, const CadCorner& ca
   }
   sight_check(out, blocked_sight_lines(cad, T.translation(), inliers_cad, o.sight_margin_m), inliers_cad.size(),
               o.sight_margin_m);
+
+  // Every point of the scan, not only the three planes' inliers, must lie on
+  // the model under the pose: a corner matched to the wrong place (a
+  // pillar's corner with the ceiling) leaves the rest of the scan in the air.
+  std::size_t off_model = 0;
+  for (const auto& p : scan_points) {
+    if (!cad.bvh().closest_point(T * p, o.off_model_m)) ++off_model;
+  }
+  out.check("off_model_fraction",
+            scan_points.empty() ? kNaN : static_cast<double>(off_model) / static_cast<double>(scan_points.size()),
+            CheckBound::at_most, o.max_off_model_fraction, "",
+            fmt::format("share of the scan's points farther than {:.3f} m from every CAD surface under the pose; the "
+                        "scan may see up to a quarter of things the CAD lacks (stated tolerance)",
+                        o.off_model_m));
   return out;
 }
 
@@ -303,6 +323,9 @@ std::string registration_advice(const Integrity& integrity) {
       {"corner_fit_sigma0_ratio",
        "the scan does not fit the CAD corner within the instrument's sigma: register on another corner, or check the "
        "CAD model (units, as-built changes)"},
+      {"off_model_fraction",
+       "much of the corner scan lies off the CAD model under the pose: the corner was matched to the wrong place; "
+       "register on another corner, or check the CAD model"},
       {"tilt_rad", "the instrument is not levelled or the z plane is not the ceiling or floor: level it or use dof 6dof"},
       {"blocked_sight_lines",
        "the pose puts measured points behind CAD surfaces, so it is wrong: register from another corner or check the "

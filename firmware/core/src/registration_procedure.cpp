@@ -103,7 +103,7 @@ RegistrationResult<CornerRegistration> CornerRegistrationProcedure::finish() con
   if (options_.corner_icp) out.pose = refine_pose_on_corner(out.frame_pose, out.cad, out.fit_points);
   out.measured_points = points.size();
   out.missed_points = shots_.size() - points.size();
-  out.integrity = corner_registration_integrity(*cad_, out.cad, out.pose, out.fit_points, options_.integrity);
+  out.integrity = corner_registration_integrity(*cad_, out.cad, out.pose, out.fit_points, points, options_.integrity);
   return out;
 }
 
@@ -214,6 +214,7 @@ nlohmann::json refine_registration_json(const RefineRegistration& r) {
           {"rejected", r.icp.rejected},
           {"iterations", r.icp.iterations},
           {"converged", r.icp.converged},
+          {"last_step_sigmas", r.icp.last_step_sigmas},
           {"robust_scale_m", r.icp.scale_m},
           {"change_from_initial", {{"translation_m", change.translation_m}, {"rotation_rad", change.rotation_rad}}},
           {"planned", r.planned},

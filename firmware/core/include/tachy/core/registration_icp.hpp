@@ -21,6 +21,9 @@
 // Pairs farther than max_correspondence_m are rejected before weighting.
 //
 // Convergence: the update is below translation_tol_m and rotation_tol_rad, or
+// below relative_step_tol of its own a-posteriori σ (Mahalanobis length
+// sqrt(xᵀ·JᵀWJ·x)/σ₀: with noisy data the robust weights can keep the update
+// cycling at a level no further iteration could tell from noise), or
 // max_iterations is reached (converged = false then).
 //
 // Covariance from the final normal equations: Σ = σ₀²·(JᵀWJ)⁻¹ with
@@ -55,6 +58,7 @@ struct IcpOptions {
   int max_iterations = 50;
   double translation_tol_m = 1e-8;
   double rotation_tol_rad = 1e-9;
+  double relative_step_tol = 1e-3;
 };
 
 struct IcpSample {
@@ -72,6 +76,8 @@ struct IcpResult {
   PoseDof dof = PoseDof::k6;
   int iterations = 0;
   bool converged = false;
+  /// The last update in units of its a-posteriori σ (see Convergence).
+  double last_step_sigmas = 0.0;
   std::vector<IcpSample> samples;  ///< input order
   std::size_t rejected = 0;
   double rms_m = 0.0;              ///< RMS residual of the samples not rejected

@@ -14,7 +14,7 @@
 //
 // Check names (stable, clients match on them):
 //   corner:  plane_points, plane_orthogonality, corner_fit_sigma0_ratio,
-//            tilt_rad (4-DoF only), blocked_sight_lines
+//            tilt_rad (4-DoF only), blocked_sight_lines, off_model_fraction
 //   refine:  converged, sigma0_ratio, rejected_fraction, normal_condition,
 //            position_sigma_m, rotation_sigma_rad, blocked_sight_lines
 //   points:  sigma0_ratio, blocked_sight_lines
@@ -52,9 +52,17 @@ struct RegistrationIntegrityOptions {
   std::size_t min_plane_points = 4;
   /// Largest share of refinement samples the robust ICP may reject.
   double max_rejected_fraction = 0.25;
-  /// A sight line is tested up to this distance short of its point, metres,
-  /// so that the surface the point lies on does not count as blocking it.
+  /// A sight line is tested up to this distance short of its point, and a
+  /// surface within this distance of the point's plane does not block it
+  /// (the point's own surface seen at a grazing angle), metres.
   double sight_margin_m = 0.05;
+  /// A corner scan's point farther than this from every CAD surface under
+  /// the corner's pose is off the model, metres: a 30 mm as-built rounding
+  /// lies up to 12 mm inside the CAD's sharp edge, and the corner pose
+  /// itself is good to millimetres (docs/results.md).
+  double off_model_m = 0.02;
+  /// Largest share of a corner scan's points off the model.
+  double max_off_model_fraction = 0.25;
 };
 
 /// σ of a shot's point along a unit normal (instrument frame), metres: the
@@ -63,8 +71,9 @@ double normal_sigma_m(const SensorUncertainty& sensor, double model_sigma_m, con
                       const Eigen::Vector3d& normal_instrument);
 
 /// Number of points whose sight line from `station_cad` (stopped
-/// `margin_m` short of the point) crosses a CAD surface: a point the
-/// instrument measured cannot lie behind a wall of the model.
+/// `margin_m` short of the point) crosses a CAD surface whose plane the
+/// point does not lie on (within `margin_m`): a point the instrument
+/// measured cannot lie behind a wall of the model.
 std::size_t blocked_sight_lines(const CadModel& cad, const Eigen::Vector3d& station_cad,
                                 std::span<const Eigen::Vector3d> points_cad, double margin_m);
 
@@ -72,8 +81,10 @@ std::size_t blocked_sight_lines(const CadModel& cad, const Eigen::Vector3d& stat
 /// fit). `plane_points[k]` are the points the corner fit used on the CAD
 /// corner's plane k (x, y, z order, instrument frame); the planes are fitted
 /// again from them for the angle checks.
+/// `scan_points` are all points of the scan (instrument frame).
 Integrity corner_registration_integrity(const CadModel& cad, const CadCorner& cad_corner, const PoseEstimate& pose,
                                         const std::array<std::vector<Eigen::Vector3d>, 3>& plane_points,
+                                        std::span<const Eigen::Vector3d> scan_points,
                                         const RegistrationIntegrityOptions& options);
 
 /// Verdict of a refinement (§6.1.7): the ICP result against its a-priori σ
