@@ -94,7 +94,8 @@ TestOutcome run_registration_trial(const RegistrationTrialSpec& opt, TrialInit i
                             {"e_t_m", error.translation_m},
                             {"e_r_rad", error.rotation_rad},
                             {"integrity", core::integrity_json(verdict)}});
-    if (verdict.good() || !out.failure.empty()) return;
+    // The first refusal names the test's failure (over an earlier not_a_corner).
+    if (verdict.good() || (!out.failure.empty() && out.failure != "not_a_corner")) return;
     std::string names;
     for (const auto* c : verdict.failures()) names += (names.empty() ? "" : ", ") + c->name;
     out.failure = fmt::format("{} refused: {}", step, names);

@@ -250,7 +250,7 @@ nlohmann::json attempt_json(std::size_t attempt, const core::RefineProcedureOpti
   return {{"attempt", attempt}, {"seed", options.sampling.seed}, {"samples", options.sampling.samples}, {"outcome", outcome}};
 }
 
-nlohmann::json attempt_options_error(std::size_t attempt, const core::RefineProcedureOptions& options,
+nlohmann::json attempt_error_json(std::size_t attempt, const core::RefineProcedureOptions& options,
                                      const core::RegistrationError& e) {
   return attempt_json(attempt, options, {{"error", e.code}, {"summary", e.message}});
 }
@@ -292,8 +292,8 @@ JobBody refine_body(core::RefineProcedureOptions options, std::size_t retries, h
       auto finished = procedure.finish();
       if (auto* e = std::get_if<core::RegistrationError>(&finished)) {
         // Too few usable samples or a degenerate pick: another pick may do.
-        attempts.push_back(attempt_options_error(attempt, attempt_options, *e));
-        if (last) {
+        attempts.push_back(attempt_error_json(attempt, attempt_options, *e));
+        if (last || (e->code != "too_few_points" && e->code != "degenerate_geometry")) {
           JobError error = job_error(*e);
           error.data["attempts"] = attempts;
           co_return error;

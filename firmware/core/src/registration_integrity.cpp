@@ -174,11 +174,13 @@ Integrity corner_registration_integrity(const CadModel& cad, const CadCorner& ca
       const double value = std::abs(std::abs(na.dot(nb)) - std::abs(cad_planes[a].normal.dot(cad_planes[b].normal)));
       const double sigma = std::sqrt(std::max(0.0, nb.dot(normal_cov[a] * nb) + na.dot(normal_cov[b] * na)));
       const double limit = z * sigma;
-      if (!std::isfinite(limit) || value - limit > worst_excess) {
+      if (!std::isfinite(limit)) {  // a normal that is not determined: the check fails
+        worst_value = kNaN;
+        worst_excess = std::numeric_limits<double>::infinity();
+      } else if (value - limit > worst_excess) {
         worst_excess = value - limit;
         worst_value = value;
         worst_limit = limit;
-        if (!std::isfinite(limit)) break;
       }
     }
   }
