@@ -21,6 +21,9 @@
 // Pairs farther than max_correspondence_m are rejected before weighting.
 //
 // Convergence: the update is below translation_tol_m and rotation_tol_rad, or
+// below relative_step_tol of its own a-posteriori σ (Mahalanobis length
+// sqrt(xᵀ·JᵀWJ·x)/σ₀: with noisy data the robust weights can keep the update
+// cycling at a level no further iteration could tell from noise), or
 // max_iterations is reached (converged = false then).
 //
 // Covariance from the final normal equations: Σ = σ₀²·(JᵀWJ)⁻¹ with
@@ -55,12 +58,14 @@ struct IcpOptions {
   int max_iterations = 50;
   double translation_tol_m = 1e-8;
   double rotation_tol_rad = 1e-9;
+  double relative_step_tol = 1e-3;
 };
 
 struct IcpSample {
   Eigen::Vector3d p_instrument = Eigen::Vector3d::Zero();
   Eigen::Vector3d p_cad = Eigen::Vector3d::Zero();        ///< the measured point under the final pose
   Eigen::Vector3d closest_cad = Eigen::Vector3d::Zero();  ///< its CAD correspondence
+  Eigen::Vector3d normal_cad = Eigen::Vector3d::Zero();   ///< the correspondence's unit normal (zero: none)
   double residual_m = 0.0;   ///< signed point-to-plane distance
   double weight = 0.0;       ///< final robust weight in [0, 1]
   bool rejected = false;     ///< weight 0 (outlier or no correspondence)
@@ -71,6 +76,8 @@ struct IcpResult {
   PoseDof dof = PoseDof::k6;
   int iterations = 0;
   bool converged = false;
+  /// The last update in units of its a-posteriori σ (see Convergence).
+  double last_step_sigmas = 0.0;
   std::vector<IcpSample> samples;  ///< input order
   std::size_t rejected = 0;
   double rms_m = 0.0;              ///< RMS residual of the samples not rejected
