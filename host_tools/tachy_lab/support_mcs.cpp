@@ -10,6 +10,19 @@
 // draws (instrument noise, the uneven surface, the plain methods' support
 // picks) come from splitmix64(seed, cell, test), so a shard computes exactly
 // the tests the full run would, and `tachy-lab merge` recombines them.
+//
+// Two views of every test. Table 5.4's columns reproduce the thesis: the
+// estimate of its procedure (no checks; nearby's raw nearby point) whether or
+// not the integrity checks (core/corner_integrity.hpp) pass, against the
+// virtual sharp corner and, for fillets, also against the point where the
+// corner's view ray meets the rounded surface (the thesis' fillet reference).
+// The integrity columns count what the device would report: reported_good,
+// refused (by code), wrong_but_good (reported good with an error above both
+// 3 sigma_m and 1 mm) and coverage_2sigma over the results reported good.
+//
+// Adversarial cases (planar plate, 0.5pi, n2): a backdrop 0.5 m behind the
+// plate ("wall", like the lab board) or 30 mm behind it ("gap"), measured
+// with the plate's face (lower_left) and with the wrong face (upper_right).
 #include <fmt/format.h>
 
 #include <array>
@@ -99,6 +112,21 @@ constexpr ThesisCell kThesis[2][3][5] = {
       {1.565e-02, 0, 4.244e-02, 8.440e-04},
       {2.919e-02, 0, 1.936e-02, 9.770e-04}}}};
 
+/// Adversarial scenes: a backdrop behind the planar plate.
+struct AdversarialCase {
+  const char* label;
+  double backdrop_behind_m;
+  core::CornerFace face;
+  const char* face_label;
+};
+constexpr std::array<AdversarialCase, 4> kAdversarial{{{"wall", 0.5, {-1, +1}, "lower_left"},
+                                                       {"wall", 0.5, {+1, -1}, "upper_right"},
+                                                       {"gap", 0.03, {-1, +1}, "lower_left"},
+                                                       {"gap", 0.03, {+1, -1}, "upper_right"}}};
+constexpr std::size_t kNoAdversarial = kAdversarial.size();
+/// wrong_but_good: reported good with an error above both 3 sigma_m and this.
+constexpr double kWrongFloor_m = 1e-3;
+
 struct Options {
   std::size_t tests = 100;
   std::uint64_t seed = 52;
@@ -106,19 +134,25 @@ struct Options {
   std::string plot_file;
   std::string shard = "1/1";
   int threads = 2;
+  bool adversarial = true;
 };
 
-/// One group of tests sharing a scene: (angle, surface, noise, test index).
+/// One group of tests sharing a scene: (angle, surface, noise, test index);
+/// `adversarial` < kNoAdversarial: that case instead (planar, 0.5pi, n2).
 struct Item {
   std::size_t angle, surface, noise, test;
+  std::size_t adversarial = kNoAdversarial;
 };
 
 struct Outcome {
-  bool ok = false;
-  double error_m = 0.0;
+  bool estimated = false;  ///< an estimate exists (reported or withheld by its integrity checks)
+  bool reported = false;   ///< the verdict was good
+  std::string code;        ///< the failure's code when not reported
+  double error_m = 0.0;    ///< reported (or withheld) point against the virtual sharp corner
   double sigma_m = 0.0;
+  double thesis_error_m = 0.0;          ///< Table 5.4: the thesis' estimate (nearby uncorrected)
+  double thesis_error_rounded_m = 0.0;  ///< … against the point on the rounded surface
   double support_distance_m = 0.0;
-  std::string failure;
 };
 
 
@@ -131,11 +165,12 @@ sim::InstrumentProfile study_profile(std::size_t noise) {
   return p;
 }
 
-core::CornerOptions study_options(CornerMethod method, const sim::InstrumentProfile& p, std::uint64_t seed) {
+core::CornerOptions study_options(CornerMethod method, const sim::InstrumentProfile& p, std::uint64_t seed,
+                                  const core::CornerFace& face) {
   core::CornerOptions o;
   o.method = method;
   o.target = {0.0, geometry::kPi / 2};  // the IP straight ahead (scenes/corner_target.hpp)
-  o.face = core::CornerFace{-1, +1};    // the plate lies left of and below the IP
+  o.face = face;                        // the plate lies left of and below the IP: lower_left
   o.sensor = {p.angles.sensor_sigma_rad, p.edm.u1_m, p.edm.u2_ppm * 1e-6};
   const auto& beam = p.edm.beam;
   o.footprint = {std::max(beam.exit_diameter_h_m, beam.exit_diameter_v_m) / 2,
@@ -151,18 +186,27 @@ core::CornerOptions study_options(CornerMethod method, const sim::InstrumentProf
   }
   o.nearby_offset_m = kNearbyOffset_m;
   o.roi_radius_m = sim::scenes::kTargetRoiRadius_m;
-  // The thesis' plain methods had no planarity check (5.3); the robust ones do.
-  o.planarity_check = core::is_robust_method(method);
+  // Every check on (the thesis' plain methods had none, 5.3): Table 5.4's
+  // columns take the estimate whether or not it passed.
   o.seed = seed;
   return o;
 }
 
+Eigen::Vector3d point_of(const core::CornerObservation& o) {
+  return geometry::xyz_from_polar({o.hz_rad, o.v_rad, o.distance_m});
+}
+
 /// Runs one corner measurement on the simulator, as the device job does:
-/// move, measure, feed the procedure.
+/// move, measure, feed the procedure. `rounded` is the point where the view
+/// ray through the virtual corner meets the surface (= truth without fillet).
 Outcome run_corner(sim::SimInstrument& instrument, boost::asio::io_context& io, const core::CornerOptions& options,
-                   const Eigen::Vector3d& truth) {
+                   const Eigen::Vector3d& truth, const Eigen::Vector3d& rounded) {
+  Outcome out;
   auto created = core::CornerProcedure::create(options);
-  if (auto* f = std::get_if<core::CornerFailure>(&created)) return {false, 0, 0, 0, f->code};
+  if (auto* f = std::get_if<core::CornerFailure>(&created)) {
+    out.code = f->code;
+    return out;
+  }
   auto& procedure = std::get<core::CornerProcedure>(created);
   const hal::Timeout timeout{std::chrono::seconds(60)};
   for (;;) {
@@ -171,7 +215,10 @@ Outcome run_corner(sim::SimInstrument& instrument, boost::asio::io_context& io, 
       auto moved = wait_for<hal::MoveResult>(io, [&](auto handler) {
         instrument.async_move_to(request->direction.hz_rad, request->direction.v_rad, timeout, std::move(handler));
       });
-      if (!moved) return {false, 0, 0, 0, "move failed: " + moved.error().message};
+      if (!moved) {
+        out.code = "move failed: " + moved.error().message;
+        return out;
+      }
       auto shot = wait_for<hal::Measurement>(
           io, [&](auto handler) { instrument.async_measure(hal::EdmMode::standard, timeout, std::move(handler)); });
       if (shot) {
@@ -179,25 +226,36 @@ Outcome run_corner(sim::SimInstrument& instrument, boost::asio::io_context& io, 
       } else if (shot.error().code == hal::ErrorCode::no_target) {
         procedure.feed(std::nullopt);
       } else {
-        return {false, 0, 0, 0, "measure failed: " + shot.error().message};
+        out.code = "measure failed: " + shot.error().message;
+        return out;
       }
       continue;
     }
-    if (auto* f = std::get_if<core::CornerFailure>(&step)) return {false, 0, 0, 0, f->code};
-    const auto& r = std::get<core::CornerResult>(step);
-    Outcome out;
-    out.ok = true;
-    out.error_m = (r.point - truth).norm();
-    out.sigma_m = r.sigma_m;
+    const core::CornerResult* r = std::get_if<core::CornerResult>(&step);
+    if (auto* f = std::get_if<core::CornerFailure>(&step)) {
+      out.code = f->code;
+      r = f->withheld.get();
+    }
+    out.reported = std::holds_alternative<core::CornerResult>(step);
+    if (r == nullptr) return out;
+    out.estimated = true;
+    out.error_m = (r->point - truth).norm();
+    out.sigma_m = r->sigma_m;
+    out.thesis_error_m = (r->uncorrected_point - truth).norm();
+    out.thesis_error_rounded_m = (r->uncorrected_point - rounded).norm();
     // Table 5.4's first column: the support shots' distance from the true corner.
     double sum = 0.0;
-    for (const auto i : r.support_indices) {
-      const auto& o = *r.shots[i].observation;
-      sum += (geometry::xyz_from_polar({o.hz_rad, o.v_rad, o.distance_m}) - truth).norm();
-    }
-    out.support_distance_m = r.support_indices.empty() ? 0.0 : sum / static_cast<double>(r.support_indices.size());
+    for (const auto i : r->support_indices) sum += (point_of(*r->shots[i].observation) - truth).norm();
+    out.support_distance_m = r->support_indices.empty() ? 0.0 : sum / static_cast<double>(r->support_indices.size());
     return out;
   }
+}
+
+/// Where the view ray from the station through `truth` first meets the
+/// scene; `truth` itself when it misses.
+Eigen::Vector3d surface_on_view_ray(const sim::SceneRaycaster& raycaster, const Eigen::Vector3d& truth) {
+  const auto hit = raycaster.nearest(geometry::make_ray(Eigen::Vector3d::Zero(), truth.normalized()));
+  return hit ? Eigen::Vector3d(hit->distance_m * truth.normalized()) : truth;
 }
 
 /// A worker: its own io_context, scenes and simulators.
@@ -210,8 +268,10 @@ void run_items(const Options& opt, const std::vector<Item>& items, std::size_t f
   const auto& methods = core::all_corner_methods();
   for (std::size_t k = first; k < items.size(); k += stride) {
     const Item& it = items[k];
+    const bool adversarial = it.adversarial < kNoAdversarial;
     auto params = sim::scenes::corner_target_defaults(kSurfaces[it.surface]);
     params.incident_angle_rad = kAngles[it.angle].rad;
+    if (adversarial) params.backdrop_behind_m = kAdversarial[it.adversarial].backdrop_behind_m;
     std::shared_ptr<const sim::Scene> scene;
     std::shared_ptr<const sim::SceneRaycaster> raycaster;
     if (kSurfaces[it.surface] == TargetSurface::uneven) {
@@ -220,7 +280,7 @@ void run_items(const Options& opt, const std::vector<Item>& items, std::size_t f
       scene = std::make_shared<const sim::Scene>(sim::scenes::make_corner_target_scene(params));
       raycaster = sim::make_raycaster(scene);
     } else {
-      auto& entry = cache[{it.angle, it.surface}];
+      auto& entry = cache[{it.angle * 16 + it.adversarial, it.surface}];
       if (!entry.first) {
         entry.first = std::make_shared<const sim::Scene>(sim::scenes::make_corner_target_scene(params));
         entry.second = sim::make_raycaster(entry.first);
@@ -229,26 +289,82 @@ void run_items(const Options& opt, const std::vector<Item>& items, std::size_t f
       raycaster = entry.second;
     }
     const Eigen::Vector3d truth = scene->corners.front().p_world;  // "ip"; station = world frame
+    const Eigen::Vector3d rounded = surface_on_view_ray(*raycaster, truth);
     const sim::InstrumentProfile profile = study_profile(it.noise);
+    const core::CornerFace face = adversarial ? kAdversarial[it.adversarial].face : core::CornerFace{-1, +1};
     auto& out = results[k];
     out.resize(methods.size());
     for (std::size_t m = 0; m < methods.size(); ++m) {
+      const std::uint64_t cell_seed = mix_seed(mix_seed(opt.seed, it.angle), it.surface * 2 + it.noise);
       const std::uint64_t test_seed =
-          mix_seed(mix_seed(mix_seed(mix_seed(opt.seed, it.angle), it.surface * 2 + it.noise), m), it.test);
+          mix_seed(mix_seed(adversarial ? mix_seed(cell_seed, 7000 + it.adversarial) : cell_seed, m), it.test);
       sim::SimOptions so;
       so.seed = test_seed;
       sim::SimInstrument instrument(io.get_executor(), scene, raycaster, profile, so);
-      out[m] = run_corner(instrument, io, study_options(methods[m], profile, test_seed), truth);
+      out[m] = run_corner(instrument, io, study_options(methods[m], profile, test_seed, face), truth, rounded);
     }
   }
 }
 
+/// Table 5.4's statistics of a sample of errors: mean and unbiased σ (eqn. 5.17).
+struct ErrorStats {
+  double mean = 0, sigma = 0;
+};
+ErrorStats error_stats(const std::vector<double>& errors) {
+  ErrorStats out;
+  if (errors.empty()) return out;
+  const double n = static_cast<double>(errors.size());
+  double sum = 0.0;
+  for (const double e : errors) sum += e;
+  out.mean = sum / n;
+  double sq = 0.0;
+  for (const double e : errors) sq += (e - out.mean) * (e - out.mean);
+  out.sigma = errors.size() > 1 ? std::sqrt(sq / (n - 1.0)) : 0.0;
+  return out;
+}
+
 struct CellSummary {
-  std::size_t angle, surface, noise, method;
-  std::vector<double> errors;
-  std::size_t failures = 0;
-  std::map<std::string, std::size_t> failure_codes;
-  double mean = 0, sigma = 0, support = 0, coverage = 0;
+  std::size_t angle = 0, surface = 0, noise = 0, method = 0;
+  std::size_t adversarial = kNoAdversarial;
+  std::vector<double> errors, errors_rounded;  ///< Table 5.4: every estimate
+  double support_sum = 0.0;
+  std::size_t runs = 0, reported_good = 0, wrong_but_good = 0, covered = 0;
+  std::map<std::string, std::size_t> refused;  ///< code → count (not reported good)
+  ErrorStats stats, stats_rounded;
+
+  void add(const Outcome& o) {
+    ++runs;
+    if (o.estimated) {
+      errors.push_back(o.thesis_error_m);
+      errors_rounded.push_back(o.thesis_error_rounded_m);
+      support_sum += o.support_distance_m;
+    }
+    if (!o.reported) {
+      ++refused[o.code];
+      return;
+    }
+    ++reported_good;
+    if (o.error_m <= 2.0 * o.sigma_m) ++covered;
+    if (o.error_m > std::max(3.0 * o.sigma_m, kWrongFloor_m)) ++wrong_but_good;
+  }
+  std::size_t refused_total() const { return runs - reported_good; }
+  double coverage() const {
+    return reported_good == 0 ? 0.0 : static_cast<double>(covered) / static_cast<double>(reported_good);
+  }
+  double support() const { return errors.empty() ? 0.0 : support_sum / static_cast<double>(errors.size()); }
+  std::string refused_text() const {
+    std::string out;
+    for (const auto& [code, count] : refused) out += fmt::format("{}{}x{}", out.empty() ? "" : " ", count, code);
+    return out.empty() ? "-" : out;
+  }
+  nlohmann::json integrity_json() const {
+    return {{"runs", runs},
+            {"reported_good", reported_good},
+            {"refused", refused_total()},
+            {"refused_codes", refused},
+            {"wrong_but_good", wrong_but_good},
+            {"coverage_2sigma", coverage()}};
+  }
 };
 
 int run(const Options& opt) {
@@ -259,6 +375,10 @@ int run(const Options& opt) {
     for (std::size_t s = 0; s < kSurfaces.size(); ++s)
       for (std::size_t n = 0; n < kNoiseLabels.size(); ++n)
         for (std::size_t t = 0; t < opt.tests; ++t) all.push_back({a, s, n, t});
+  if (opt.adversarial) {
+    for (std::size_t c = 0; c < kAdversarial.size(); ++c)
+      for (std::size_t t = 0; t < opt.tests; ++t) all.push_back({0, 0, 1, t, c});
+  }
   std::vector<Item> items;
   for (std::size_t k = 0; k < all.size(); ++k) {
     if (shard.contains(k)) items.push_back(all[k]);
@@ -271,53 +391,33 @@ int run(const Options& opt) {
   // numbers do not depend on the thread count.
   const auto& methods = core::all_corner_methods();
   std::vector<CellSummary> cells;
-  std::map<std::array<std::size_t, 4>, std::size_t> index;
+  std::map<std::array<std::size_t, 5>, std::size_t> index;
+  const auto add_cell = [&](std::size_t a, std::size_t s, std::size_t n, std::size_t m, std::size_t adv) {
+    index[{a, s, n, m, adv}] = cells.size();
+    CellSummary c;
+    c.angle = a, c.surface = s, c.noise = n, c.method = m, c.adversarial = adv;
+    cells.push_back(std::move(c));
+  };
   for (std::size_t a = 0; a < kAngles.size(); ++a)
     for (std::size_t s = 0; s < kSurfaces.size(); ++s)
       for (std::size_t n = 0; n < kNoiseLabels.size(); ++n)
-        for (std::size_t m = 0; m < methods.size(); ++m) {
-          index[{a, s, n, m}] = cells.size();
-          cells.push_back({a, s, n, m, {}, 0, {}, 0, 0, 0, 0});
-        }
-  std::vector<double> sum_support(cells.size(), 0.0), covered(cells.size(), 0.0);
+        for (std::size_t m = 0; m < methods.size(); ++m) add_cell(a, s, n, m, kNoAdversarial);
+  if (opt.adversarial) {
+    for (std::size_t c = 0; c < kAdversarial.size(); ++c)
+      for (std::size_t m = 0; m < methods.size(); ++m) add_cell(0, 0, 1, m, c);
+  }
   for (std::size_t k = 0; k < items.size(); ++k) {
     const Item& it = items[k];
     for (std::size_t m = 0; m < methods.size(); ++m) {
-      const std::size_t c = index[{it.angle, it.surface, it.noise, m}];
-      const Outcome& o = results[k][m];
-      if (!o.ok) {
-        ++cells[c].failures;
-        ++cells[c].failure_codes[o.failure];
-        continue;
-      }
-      cells[c].errors.push_back(o.error_m);
-      sum_support[c] += o.support_distance_m;
-      if (o.error_m <= 2.0 * o.sigma_m) covered[c] += 1.0;
+      cells[index[{it.angle, it.surface, it.noise, m, it.adversarial}]].add(results[k][m]);
     }
   }
-  for (std::size_t c = 0; c < cells.size(); ++c) {
-    auto& cell = cells[c];
-    const double n = static_cast<double>(cell.errors.size());
-    if (cell.errors.empty()) continue;
-    double sum = 0.0;
-    for (const double e : cell.errors) sum += e;
-    cell.mean = sum / n;
-    double sq = 0.0;
-    for (const double e : cell.errors) sq += (e - cell.mean) * (e - cell.mean);
-    cell.sigma = cell.errors.size() > 1 ? std::sqrt(sq / (n - 1.0)) : 0.0;  // unbiased, eqn. 5.17
-    cell.support = sum_support[c] / n;
-    cell.coverage = covered[c] / n;
+  for (auto& cell : cells) {
+    cell.stats = error_stats(cell.errors);
+    cell.stats_rounded = error_stats(cell.errors_rounded);
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-
-  for (const auto& cell : cells) {
-    if (cell.failures == 0) continue;
-    std::string codes;
-    for (const auto& [code, count] : cell.failure_codes) codes += fmt::format(" {}x{}", count, code);
-    std::fprintf(stderr, "support-mcs: %s %s %s %s: %zu test(s) without a result:%s\n", kAngles[cell.angle].label,
-                 kSurfaceLabels[cell.surface], kNoiseLabels[cell.noise],
-                 std::string(core::to_string(methods[cell.method])).c_str(), cell.failures, codes.c_str());
-  }
+  const auto method_name = [&](const CellSummary& c) { return std::string(core::to_string(methods[c.method])); };
 
   if (!opt.plot_file.empty()) {
     std::vector<BoxGroup> groups;
@@ -327,53 +427,108 @@ int run(const Options& opt) {
         g.title = fmt::format("{} {} (n2)", kAngles[a].label, kSurfaceLabels[s]);
         for (std::size_t m = 0; m < methods.size(); ++m) {
           g.labels.emplace_back(core::to_string(methods[m]));
-          g.values.push_back(cells[index[{a, s, 1, m}]].errors);
+          g.values.push_back(cells[index[{a, s, 1, m, kNoAdversarial}]].errors);
           g.highlight.push_back(methods[m] == CornerMethod::nearby);
         }
         groups.push_back(std::move(g));
       }
     std::ofstream file(opt.plot_file);
     if (!file) throw std::runtime_error("cannot write " + opt.plot_file);
-    file << render_box_plot_svg("tachy-lab support-mcs: corner error |x_ref - x_est| [m], EDM noise n2 "
-                                "(cf. thesis fig. 5.10; nearby in red)",
+    file << render_box_plot_svg("tachy-lab support-mcs: corner error |x_ref - x_est| [m] of the thesis' procedure "
+                                "(every estimate, integrity verdict ignored), EDM noise n2, fillet against the "
+                                "virtual sharp corner (cf. thesis fig. 5.10; nearby in red)",
                                 groups, 3);
   }
 
   if (opt.json) {
     nlohmann::json out;
     out["cells"] = nlohmann::json::array();
+    out["adversarial"] = nlohmann::json::array();
     for (const auto& cell : cells) {
-      out["cells"].push_back({{"angle", kAngles[cell.angle].label},
-                              {"surface", kSurfaceLabels[cell.surface]},
-                              {"noise", kNoiseLabels[cell.noise]},
-                              {"method", std::string(core::to_string(methods[cell.method]))},
-                              {"tests", cell.errors.size()},
-                              {"mean_error_m", cell.mean},
-                              {"d_sigma_m", cell.sigma},
-                              {"support_distance_m", cell.support},
-                              {"coverage_2sigma", cell.coverage}});
+      nlohmann::json c = {{"method", method_name(cell)}, {"integrity", cell.integrity_json()}};
+      for (auto& [key, value] : cell.integrity_json().items()) c[key] = value;
+      if (cell.adversarial < kNoAdversarial) {
+        const auto& adv = kAdversarial[cell.adversarial];
+        c["case"] = adv.label;
+        c["backdrop_behind_m"] = adv.backdrop_behind_m;
+        c["face"] = adv.face_label;
+        c.erase("integrity");
+        out["adversarial"].push_back(std::move(c));
+        continue;
+      }
+      c.erase("integrity");
+      c["angle"] = kAngles[cell.angle].label;
+      c["surface"] = kSurfaceLabels[cell.surface];
+      c["noise"] = kNoiseLabels[cell.noise];
+      // Table 5.4 (every estimate, reference: the virtual sharp corner).
+      c["tests"] = cell.errors.size();
+      c["mean_error_m"] = cell.stats.mean;
+      c["d_sigma_m"] = cell.stats.sigma;
+      c["support_distance_m"] = cell.support();
+      if (kSurfaces[cell.surface] == TargetSurface::fillet) {
+        c["mean_error_rounded_m"] = cell.stats_rounded.mean;
+        c["d_sigma_rounded_m"] = cell.stats_rounded.sigma;
+      }
+      out["cells"].push_back(std::move(c));
     }
+    out["reference"] = {{"mean_error_m", "the virtual sharp corner (scene corner 'ip')"},
+                        {"mean_error_rounded_m",
+                         "fillet only: where the corner's view ray meets the rounded surface (the thesis' reference)"}};
     out["wall_s"] = wall_s;
     std::printf("%s\n", out.dump().c_str());
     return 0;
   }
   std::printf("tachy-lab support-mcs: %zu test(s) per cell (shard %zu/%zu), seed %llu, %.1f s wall on %zu thread(s)\n",
               opt.tests, shard.index, shard.count, static_cast<unsigned long long>(opt.seed), wall_s, workers);
-  std::printf("%-7s %-7s %-14s | %10s %10s %10s %6s | %10s %10s | %10s %10s %10s %6s | %10s %10s\n", "angle",
-              "surface", "method", "support[m]", "d[m] n1", "s(d) n1", "cov", "thesis d", "thesis s", "support[m]",
-              "d[m] n2", "s(d) n2", "cov", "thesis d", "thesis s");
+  std::printf("Table 5.4: the thesis' procedure, every estimate (integrity verdict ignored; nearby uncorrected); "
+              "reference: the virtual sharp corner\n");
+  std::printf("%-7s %-7s %-14s | %10s %10s %10s | %10s %10s | %10s %10s %10s | %10s %10s\n", "angle", "surface",
+              "method", "support[m]", "d[m] n1", "s(d) n1", "thesis d", "thesis s", "support[m]", "d[m] n2", "s(d) n2",
+              "thesis d", "thesis s");
   for (std::size_t a = 0; a < kAngles.size(); ++a)
     for (std::size_t s = 0; s < kSurfaces.size(); ++s)
       for (std::size_t m = 0; m < methods.size(); ++m) {
-        const auto& c1 = cells[index[{a, s, 0, m}]];
-        const auto& c2 = cells[index[{a, s, 1, m}]];
+        const auto& c1 = cells[index[{a, s, 0, m, kNoAdversarial}]];
+        const auto& c2 = cells[index[{a, s, 1, m, kNoAdversarial}]];
         const bool plain = m < 5;
         const auto th = plain ? kThesis[a][s][m] : ThesisCell{NAN, NAN, NAN, NAN};
-        std::printf("%-7s %-7s %-14s | %10.3e %10.3e %10.3e %6.2f | %10.3e %10.3e | %10.3e %10.3e %10.3e %6.2f | %10.3e %10.3e\n",
-                    kAngles[a].label, kSurfaceLabels[s], std::string(core::to_string(methods[m])).c_str(), c1.support,
-                    c1.mean, c1.sigma, c1.coverage, th.d_n1, th.s_n1, c2.support, c2.mean, c2.sigma, c2.coverage,
-                    th.d_n2, th.s_n2);
+        std::printf("%-7s %-7s %-14s | %10.3e %10.3e %10.3e | %10.3e %10.3e | %10.3e %10.3e %10.3e | %10.3e %10.3e\n",
+                    kAngles[a].label, kSurfaceLabels[s], method_name(c1).c_str(), c1.support(), c1.stats.mean,
+                    c1.stats.sigma, th.d_n1, th.s_n1, c2.support(), c2.stats.mean, c2.stats.sigma, th.d_n2, th.s_n2);
       }
+  std::printf("\nTable 5.4, fillet rows against the point where the view ray meets the rounded surface (the thesis' "
+              "reference)\n");
+  std::printf("%-7s %-14s | %10s %10s | %10s %10s\n", "angle", "method", "d[m] n1", "s(d) n1", "d[m] n2", "s(d) n2");
+  for (std::size_t a = 0; a < kAngles.size(); ++a)
+    for (std::size_t m = 0; m < methods.size(); ++m) {
+      const auto& c1 = cells[index[{a, 2, 0, m, kNoAdversarial}]];
+      const auto& c2 = cells[index[{a, 2, 1, m, kNoAdversarial}]];
+      std::printf("%-7s %-14s | %10.3e %10.3e | %10.3e %10.3e\n", kAngles[a].label, method_name(c1).c_str(),
+                  c1.stats_rounded.mean, c1.stats_rounded.sigma, c2.stats_rounded.mean, c2.stats_rounded.sigma);
+    }
+  std::printf("\nIntegrity: what the device reports (reference: the virtual sharp corner); wrong = reported good with "
+              "an error above 3 sigma and 1 mm; cov = 2-sigma coverage of the results reported good\n");
+  std::printf("%-7s %-7s %-5s %-14s | %6s %6s %6s %6s | %s\n", "angle", "surface", "noise", "method", "good", "refus",
+              "wrong", "cov", "refused by code");
+  for (const auto& c : cells) {
+    if (c.adversarial < kNoAdversarial) continue;
+    std::printf("%-7s %-7s %-5s %-14s | %6zu %6zu %6zu %6.3f | %s\n", kAngles[c.angle].label, kSurfaceLabels[c.surface],
+                kNoiseLabels[c.noise], method_name(c).c_str(), c.reported_good, c.refused_total(), c.wrong_but_good,
+                c.coverage(), c.refused_text().c_str());
+  }
+  if (opt.adversarial) {
+    std::printf("\nAdversarial (planar plate, 0.5pi, n2): backdrop behind the plate, measured with the plate's face "
+                "and the wrong one\n");
+    std::printf("%-5s %-6s %-12s %-14s | %6s %6s %6s %6s | %s\n", "case", "behind", "face", "method", "good",
+                "refus", "wrong", "cov", "refused by code");
+    for (const auto& c : cells) {
+      if (c.adversarial >= kNoAdversarial) continue;
+      const auto& adv = kAdversarial[c.adversarial];
+      std::printf("%-5s %6.3f %-12s %-14s | %6zu %6zu %6zu %6.3f | %s\n", adv.label, adv.backdrop_behind_m,
+                  adv.face_label, method_name(c).c_str(), c.reported_good, c.refused_total(), c.wrong_but_good,
+                  c.coverage(), c.refused_text().c_str());
+    }
+  }
   return 0;
 }
 
@@ -389,6 +544,7 @@ const LabCommandRegistration kRegistration{LabCommand{
       sub.add_option("--shard", opt->shard, "run the deterministic slice i of n (e.g. 3/8); combine with merge");
       sub.add_option("--threads", opt->threads, "worker threads, each with its own simulator")
           ->check(CLI::Range(1, 64));
+      sub.add_flag("!--no-adversarial", opt->adversarial, "skip the adversarial cases (backdrop, wrong face)");
       return [opt] { return run(*opt); };
     }}};
 

@@ -125,6 +125,9 @@ int run_job(Session& session, const Global& g, const std::string& method, const 
     if (r.contains("error")) {
       fmt::print(*g.out, "error {}: {}\n", r["error"].value("code", std::string{}),
                  r["error"].value("message", std::string{}));
+      if (r.contains("error_data") && r["error_data"].contains("advice")) {
+        fmt::print(*g.out, "advice: {}\n", r["error_data"].value("advice", std::string{}));
+      }
     }
   });
   return result.value("state", std::string{}) == "done" ? kExitOk : kExitRpcError;

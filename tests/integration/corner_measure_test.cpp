@@ -63,8 +63,8 @@ TEST_CASE("corner.measure finds the lab board corner with every method by direct
   expect_ok(client->call("control.acquire"));
   const Eigen::Vector3d truth = truth_in_instrument(*client, "board_top_right");
   const auto polar = geometry::polar_from_xyz(truth);
-  for (const std::string method :
-       {"direct", "nearby", "support_point", "support_line", "support_plane", "robust_line", "robust_plane"}) {
+  // direct: refused there (the next test); every other method reports a good corner.
+  for (const std::string method : {"nearby", "support_point", "support_line", "support_plane", "robust_line", "robust_plane"}) {
     CAPTURE(method);
     const auto r = measure(*client, {{"method", method},
                                      {"target", {{"hz", polar.hz_rad}, {"v", polar.v_rad}}},
@@ -78,15 +78,68 @@ TEST_CASE("corner.measure finds the lab board corner with every method by direct
     CHECK(r["covariance"].size() == 3);
     CHECK(r["measurements"].size() >= 1);
     MESSAGE(method << ": error " << error * 1e3 << " mm, sigma " << sigma * 1e3 << " mm");
-    if (method == "direct") {
-      // The beam at the very corner is split between the board and the wall
-      // behind it (thesis fig. 5.1): the mixed distance lies between them.
-      CHECK(r["measurements"][0]["measurement"]["d"].get<double>() > polar.distance_m - 0.01);
-    } else if (method == "nearby") {
-      CHECK(error < 10e-3);
-    } else {
-      CHECK(error < 6e-3);
-    }
+    CHECK(r["integrity"]["verdict"] == "good");
+    CHECK(r["integrity"]["checks"].size() >= 3);
+    // The stated uncertainty covers the error (3 sigma: one corner, not a coverage study).
+    CHECK(error < 3.0 * sigma);
+    CHECK(error < 6e-3);
+  }
+}
+
+/// A corner.measure job that must fail: its job.result (state, error, error_data).
+nlohmann::json measure_failure(protocol_client::Client& client, const nlohmann::json& params) {
+  const auto started = expect_ok(client.call("corner.measure", params));
+  const auto job_id = started["job_id"].get<std::uint64_t>();
+  const auto end = wait_for_job_end(client, job_id);
+  CHECK(end["state"] == "failed");
+  return expect_ok(client.call("job.result", {{"job_id", job_id}}));
+}
+
+TEST_CASE("corner.measure refuses the direct shot at the lab board corner as mixed_target") {
+  // The beam at the very corner misses the board and meets the wall 0.5 m
+  // behind it (thesis fig. 5.1); the probes inside the face show the step.
+  DaemonFixture daemon;
+  auto client = daemon.connect();
+  expect_ok(client->call("control.acquire"));
+  const auto polar = geometry::polar_from_xyz(truth_in_instrument(*client, "board_top_right"));
+  const auto r = measure_failure(*client, {{"method", "direct"},
+                                           {"target", {{"hz", polar.hz_rad}, {"v", polar.v_rad}}},
+                                           {"face", "lower_left"}});
+  CHECK(r["error"]["code"] == "mixed_target");
+  CHECK_FALSE(r.contains("point"));
+  const auto& data = r["error_data"];
+  CHECK(data["failed"] == nlohmann::json::array({"depth_step_target"}));
+  CHECK(data["integrity"]["verdict"] == "failed");
+  CHECK(data["advice"].get<std::string>().find("support_plane") != std::string::npos);
+  for (const auto& c : data["integrity"]["checks"]) {
+    if (c["name"] != "depth_step_target") continue;
+    CHECK(c["value"].get<double>() > 0.3);  // the wall, not the board
+    CHECK(c["value"].get<double>() > c["limit"].get<double>());
+  }
+  // Without a face the probes have nowhere to go: invalid params.
+  CHECK(error_code_of(client->call("corner.measure", {{"method", "direct"},
+                                                      {"target", {{"hz", polar.hz_rad}, {"v", polar.v_rad}}}})) ==
+        "invalid_params");
+}
+
+TEST_CASE("corner.measure refuses the wrong face at the lab board corner as face_mismatch") {
+  // upper_right of the board's top right corner is the wall behind it: the
+  // wall continues across both edges, so the corner is none of the wall's.
+  DaemonFixture daemon;
+  auto client = daemon.connect();
+  expect_ok(client->call("control.acquire"));
+  const auto polar = geometry::polar_from_xyz(truth_in_instrument(*client, "board_top_right"));
+  for (const std::string method : {"support_plane", "robust_plane", "nearby"}) {
+    CAPTURE(method);
+    const auto r = measure_failure(*client, {{"method", method},
+                                             {"target", {{"hz", polar.hz_rad}, {"v", polar.v_rad}}},
+                                             {"face", "upper_right"},
+                                             {"roi_radius_m", 0.2}});
+    CHECK(r["error"]["code"] == "face_mismatch");
+    const auto& failed = r["error_data"]["failed"];
+    REQUIRE(failed.size() >= 1);
+    CHECK(failed[0].get<std::string>().starts_with("edge_"));
+    CHECK(r["error_data"]["advice"].get<std::string>().find("face") != std::string::npos);
   }
 }
 

@@ -263,11 +263,30 @@ TEST_CASE("tachyctl corner measures the lab board corner and prints it") {
   CHECK(human.code == 0);
   CHECK(human.out.find("corner (nearby): x 0.") != std::string::npos);
   CHECK(human.out.find("sigma") != std::string::npos);
+  CHECK(human.out.find("integrity: good") != std::string::npos);
 
   // A missing zenith angle is a usage error; an unknown method the daemon's invalid params.
   CHECK(tachyctl_run(daemon, {"corner", "nearby", "3.5"}).code == 2);
   const auto unknown = tachyctl_run(daemon, {"--unit", "rad", "corner", "best", "0.062419", "1.524047"});
   CHECK(unknown.code == 1);
+}
+
+TEST_CASE("tachyctl corner prints the code and the advice of a refused corner and exits 1") {
+  DaemonFixture daemon;
+  // The two lab cases (docs/scenes.md): the direct shot at the board's
+  // top right corner meets the wall behind it; upper_right is the wall.
+  const auto direct = tachyctl_run(daemon, {"corner", "direct", "3.57634", "87.32152", "--face", "lower_left"});
+  CHECK(direct.code == 1);
+  CHECK(direct.out.find("error mixed_target") != std::string::npos);
+  CHECK(direct.out.find("check failed: depth_step_target") != std::string::npos);
+  CHECK(direct.out.find("advice: ") != std::string::npos);
+  CHECK(direct.out.find("corner (direct)") == std::string::npos);  // no point
+  const auto wrong = tachyctl_run(daemon, {"corner", "support_plane", "3.57634", "87.32152", "--face", "upper_right"});
+  CHECK(wrong.code == 1);
+  CHECK(wrong.out.find("error face_mismatch") != std::string::npos);
+  CHECK(wrong.out.find("check failed: edge_") != std::string::npos);
+  CHECK(wrong.out.find("advice: ") != std::string::npos);
+  CHECK(wrong.out.find("corner (support_plane)") == std::string::npos);
 }
 
 TEST_CASE("tachyctl cad upload, register corner and refine, station get, set and clear") {

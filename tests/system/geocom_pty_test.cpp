@@ -141,7 +141,8 @@ Session run_session(Client& client) {
   s.scan = run_job(client, "scan.circle",
                    {{"radius_rad", 0.01}, {"points", 12}, {"center_hz", kCornerTarget["hz"]},
                     {"center_v", kCornerTarget["v"]}});
-  s.corner_direct = run_job(client, "corner.measure", {{"method", "direct"}, {"target", kCornerTarget}});
+  s.corner_direct = run_job(client, "corner.measure",
+                            {{"method", "direct"}, {"target", kCornerTarget}, {"face", "lower_left"}});
   s.corner_plane = run_job(client, "corner.measure",
                            {{"method", "support_plane"}, {"target", kCornerTarget}, {"face", "lower_left"}});
   s.angles_after = ok(client.call("instrument.angles"));
@@ -182,8 +183,15 @@ void compare_shot(const json& got, const json& expected, Deviation& dev) {
 }
 
 void compare_corner(const json& got, const json& expected, Deviation& dev) {
+  REQUIRE(got["state"] == expected["state"]);
+  if (got["state"] == "failed") {
+    // A refused corner (the direct shot at the board's corner: mixed_target)
+    // must be refused alike, by the same check.
+    CHECK(got["error"]["code"] == expected["error"]["code"]);
+    CHECK(got["error_data"]["failed"] == expected["error_data"]["failed"]);
+    return;
+  }
   REQUIRE(got["state"] == "done");
-  REQUIRE(expected["state"] == "done");
   REQUIRE(got["measurements"].size() == expected["measurements"].size());
   for (std::size_t i = 0; i < got["measurements"].size(); ++i) {
     CAPTURE(i);

@@ -6,7 +6,10 @@
 // instrument operation.
 //
 // Uncertainty inputs: app/shot_uncertainty.hpp. A pixel target adds half a
-// pixel of targeting uncertainty per axis.
+// pixel of targeting uncertainty per axis. Every result carries its integrity
+// verdict (core/corner_integrity.hpp); a corner that fails it ends the job
+// with the check's code (mixed_target, face_mismatch, surface_not_planar) and
+// {integrity, failed, advice} as the error data.
 #include <boost/asio/awaitable.hpp>
 #include <fmt/core.h>
 
@@ -71,7 +74,13 @@ nlohmann::json result_json(const core::CornerResult& r, const std::vector<nlohma
       {"support_distance_m", r.support_distance_m},
       {"target", direction_json(request.options.target)},
       {"measurements", measurements},
+      {"integrity", core::integrity_json(r.integrity)},
   };
+  if (r.uncorrected_point != r.point) {
+    // nearby: the nearby shot's own point, before it was moved to the corner.
+    out["uncorrected_point"] = {{"x", r.uncorrected_point.x()}, {"y", r.uncorrected_point.y()},
+                                {"z", r.uncorrected_point.z()}};
+  }
   if (request.pixel) out["target"]["pixel"] = {request.pixel->x(), request.pixel->y()};
   if (request.options.face) out["face"] = core::to_string(*request.options.face);
   if (pose) {

@@ -17,7 +17,6 @@ namespace {
 
 constexpr double kAngleStepRad = 1e-7;
 constexpr double kDistanceStepM = 1e-6;
-constexpr double kPlanarityFloorM = 1e-4;
 
 CornerFailure degenerate(std::string message) { return CornerFailure{"degenerate_geometry", std::move(message), {}}; }
 
@@ -60,6 +59,20 @@ std::variant<Eigen::Vector3d, CornerFailure> evaluate_corner(CornerModel model, 
   }
   switch (model) {
     case CornerModel::measured_point: return xyz(readings[0]);
+    case CornerModel::point_on_face: {
+      if (readings.size() < 4) {
+        return CornerFailure{"invalid_options", "the point on the face needs the shot and three probes", {}};
+      }
+      auto fit = geometry::fit_plane(points_of(readings.subspan(1)));
+      if (!fit) return degenerate("probe plane: " + fit.error().message);
+      geometry::Plane through_shot = fit->plane;
+      through_shot.point = xyz(readings[0]);
+      auto hit = geometry::intersect_ray_plane(view_ray(target), through_shot);
+      if (!hit || hit->status != geometry::RayPlaneStatus::kHit) {
+        return degenerate("nearby: the corner's view ray does not meet the face through the nearby point");
+      }
+      return hit->point;
+    }
     case CornerModel::support_point:
       // Eqn. 5.2: x₁ ≈ G(φ₁, θ₁, d₂).
       return geometry::xyz_from_polar({target.hz_rad, target.v_rad, readings[0].distance_m});
@@ -171,35 +184,6 @@ std::variant<Eigen::Vector3d, CornerFailure> support_point_bias(const Direction&
 void add_systematic(CornerEstimate& estimate, const Eigen::Vector3d& bias_m) {
   estimate.covariance += bias_m * bias_m.transpose();
   estimate.sigma_m = std::sqrt(std::max(0.0, estimate.covariance.trace()));
-}
-
-std::optional<CornerFailure> check_planarity(CornerModel model, std::span<const double> residuals_m,
-                                             std::span<const CornerObservation> readings,
-                                             const SensorUncertainty& sensor, double factor) {
-  if (model != CornerModel::line && model != CornerModel::plane) return std::nullopt;
-  if (residuals_m.empty() || readings.empty()) return std::nullopt;
-  double sum_sq = 0.0;
-  for (const double r : residuals_m) sum_sq += r * r;
-  const double rms = std::sqrt(sum_sq / static_cast<double>(residuals_m.size()));
-  double sigma_sq = 0.0;
-  for (const auto& r : readings) {
-    const double s = sensor.distance_sigma_m(r.distance_m);
-    sigma_sq += s * s;
-  }
-  const double sigma_d = std::sqrt(sigma_sq / static_cast<double>(readings.size()));
-  const double limit = std::max(factor * sigma_d, kPlanarityFloorM);
-  if (rms <= limit) return std::nullopt;
-  const char* what = model == CornerModel::line ? "straight" : "planar";
-  return CornerFailure{
-      "surface_not_planar",
-      fmt::format("the support surface is not {}: RMS residual {:.2f} mm exceeds {} x the EDM sigma ({:.2f} mm), "
-                  "limit {:.2f} mm",
-                  what, rms * 1e3, factor, sigma_d * 1e3, limit * 1e3),
-      {{"rms_residual_m", rms},
-       {"limit_m", limit},
-       {"sigma_d_m", sigma_d},
-       {"factor", factor},
-       {"residuals_m", std::vector<double>(residuals_m.begin(), residuals_m.end())}}};
 }
 
 }  // namespace tachy::core

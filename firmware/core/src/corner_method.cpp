@@ -74,6 +74,7 @@ std::string_view to_string(CornerShotRole role) {
     case CornerShotRole::nearby: return "nearby";
     case CornerShotRole::profile: return "profile";
     case CornerShotRole::support: return "support";
+    case CornerShotRole::edge: return "edge";
   }
   return "unknown";
 }

@@ -9,6 +9,7 @@
 
 #include "tachy/core/corner_estimate.hpp"
 #include "tachy/core/corner_flat_part.hpp"
+#include "tachy/core/corner_integrity.hpp"
 #include "tachy/geometry/line_fit.hpp"
 #include "tachy/geometry/ransac.hpp"
 #include "tachy/geometry/spherical.hpp"
@@ -78,10 +79,13 @@ std::variant<CornerProcedure, CornerFailure> CornerProcedure::create(CornerOptio
     return invalid("support_count", fmt::format("{} needs at least {} support shots, got {}", to_string(o.method),
                                                 minimum_supports(o.method), o.support_count));
   }
-  if (o.method != CornerMethod::direct && o.support.empty() && !o.face) {
+  if ((o.method == CornerMethod::direct || o.support.empty()) && !o.face) {
     return invalid("face",
-                   "automatic support directions need the visible face (lower_left, lower_right, upper_left, "
-                   "upper_right) or explicit support directions");
+                   o.method == CornerMethod::direct
+                       ? "the direct method needs the visible face (lower_left, lower_right, upper_left, upper_right): "
+                         "its probes there tell whether the beam at the corner hit the face alone"
+                       : "automatic support directions need the visible face (lower_left, lower_right, upper_left, "
+                         "upper_right) or explicit support directions");
   }
   if (o.face && (std::abs(o.face->hz_side) != 1 || std::abs(o.face->v_side) != 1)) {
     return invalid("face", "face sides must be -1 or +1");
@@ -95,9 +99,11 @@ std::variant<CornerProcedure, CornerFailure> CornerProcedure::create(CornerOptio
     return invalid("footprint", "beam footprint: exit radius >= 0, half divergence in [0, 0.1) rad");
   }
   if (!finite_nonneg(o.nearby_offset_m) || !finite_pos(o.roi_radius_m) || !finite_pos(o.neighbourhood_radius_m) ||
-      !finite_nonneg(o.plain_clearance_footprints) || !finite_nonneg(o.robust_clearance_footprints) ||
-      !finite_pos(o.planarity_factor)) {
-    return invalid("options", "radii, offsets, clearances and the planarity factor must be finite (radii > 0)");
+      !finite_nonneg(o.plain_clearance_footprints) || !finite_nonneg(o.robust_clearance_footprints)) {
+    return invalid("options", "radii, offsets and clearances must be finite (radii > 0)");
+  }
+  if (!(o.false_alarm_rate > 0.0 && o.false_alarm_rate < 0.5)) {
+    return invalid("false_alarm_rate", "the false-alarm rate must be in (0, 0.5)");
   }
   if (!(o.probe_offset_rad > 0.0 && o.probe_offset_rad <= 0.1)) {
     return invalid("probe_offset_rad", "probe offset must be in (0, 0.1] rad");
@@ -110,22 +116,25 @@ std::variant<CornerProcedure, CornerFailure> CornerProcedure::create(CornerOptio
 void CornerProcedure::plan_initial() {
   const CornerMethod m = options_.method;
   support_count_ = options_.support_count != 0 ? options_.support_count : default_support_count(m);
-  if (m == CornerMethod::direct) {
-    phase_ = Phase::measuring;
-    queue_.push_back({options_.target, CornerShotRole::target});
+  if (!options_.face) {
+    // Explicit support without a face: no probes, so no face checks.
+    queue_explicit_support();
     return;
   }
-  if (!options_.support.empty()) {
-    phase_ = Phase::measuring;
-    if (m == CornerMethod::nearby || m == CornerMethod::support_point) {
-      queue_.push_back({options_.support.front(), CornerShotRole::nearby});
-    } else {
-      for (const auto& d : options_.support) queue_.push_back({d, CornerShotRole::support});
-    }
-    return;
-  }
+  // With a face, every method probes it first: the probes give the support
+  // layout and the integrity checks (corner_integrity.hpp) their reference.
   phase_ = Phase::probes;
   for (const auto& d : probe_directions(options_)) queue_.push_back({d, CornerShotRole::probe});
+  for (const auto& d : edge_directions(options_)) queue_.push_back({d, CornerShotRole::edge});
+}
+
+void CornerProcedure::queue_explicit_support() {
+  phase_ = Phase::measuring;
+  if (options_.method == CornerMethod::nearby || options_.method == CornerMethod::support_point) {
+    queue_.push_back({options_.support.front(), CornerShotRole::nearby});
+  } else {
+    for (const auto& d : options_.support) queue_.push_back({d, CornerShotRole::support});
+  }
 }
 
 CornerStep CornerProcedure::next() {
@@ -156,13 +165,15 @@ void CornerProcedure::feed(const std::optional<CornerObservation>& reading) {
 }
 
 std::size_t CornerProcedure::expected_shots() const {
+  const CornerMethod m = options_.method;
+  const bool single_shot = m == CornerMethod::direct || m == CornerMethod::nearby || m == CornerMethod::support_point;
   std::size_t later = 0;
   switch (phase_) {
     case Phase::probes:
-      later = options_.method == CornerMethod::robust_line ? kRobustProfileShots + support_count_
-              : (options_.method == CornerMethod::nearby || options_.method == CornerMethod::support_point)
-                  ? 1
-                  : support_count_;
+      later = single_shot ? 1
+              : !options_.support.empty()                ? options_.support.size()
+              : options_.method == CornerMethod::robust_line ? kRobustProfileShots + support_count_
+                                                             : support_count_;
       break;
     case Phase::profile: later = support_count_; break;
     default: break;
@@ -213,9 +224,13 @@ void CornerProcedure::plan_after_probes() {
                        {}});
     return;
   }
+  if (!options_.support.empty()) {
+    queue_explicit_support();
+    return;
+  }
   phase_ = Phase::measuring;
   switch (options_.method) {
-    case CornerMethod::direct: break;
+    case CornerMethod::direct: queue_.push_back({options_.target, CornerShotRole::target}); break;
     case CornerMethod::nearby:
     case CornerMethod::support_point: queue({nearby_point(options_, *face_)}, CornerShotRole::nearby); break;
     case CornerMethod::support_line:
@@ -416,31 +431,58 @@ void CornerProcedure::finish() {
 
   std::vector<CornerObservation> readings;
   for (const auto i : used) readings.push_back(*shots_[i].observation);
-  auto estimate = estimate_corner(model, options_.target, readings, options_.sensor, options_.target_sigma_rad);
+  std::vector<CornerObservation> probes;
+  if (face_) {
+    for (const auto i : successful(CornerShotRole::probe)) probes.push_back(*shots_[i].observation);
+  }
+  const bool point_method = model == CornerModel::measured_point || model == CornerModel::support_point;
+  // nearby after probes: the nearby point moved back to the corner along the
+  // face (corner_estimate.hpp, point_on_face).
+  const bool corrected = m == CornerMethod::nearby && probes.size() == 3;
+  std::vector<CornerObservation> inputs = readings;
+  if (corrected) inputs.insert(inputs.end(), probes.begin(), probes.end());
+  auto estimate = estimate_corner(corrected ? CornerModel::point_on_face : model, options_.target, inputs,
+                                  options_.sensor, options_.target_sigma_rad);
   if (auto* failure = std::get_if<CornerFailure>(&estimate)) {
     fail(std::move(*failure));
     return;
   }
   auto& e = std::get<CornerEstimate>(estimate);
-  if (m == CornerMethod::support_point && face_) {
+  if (m == CornerMethod::support_point && probes.size() == 3) {
     // The probes saw the face's incidence, so eqn. 5.2's range difference is
     // known; the thesis' method leaves it uncorrected, the uncertainty states
     // it. (With explicit support directions there are no probes, and the
     // covariance holds the sensor terms only.)
-    std::vector<CornerObservation> probes;
-    for (const auto i : successful(CornerShotRole::probe)) probes.push_back(*shots_[i].observation);
     const auto bias = support_point_bias(options_.target, readings.front(), probes);
     if (const auto* b = std::get_if<Eigen::Vector3d>(&bias)) add_systematic(e, *b);
   }
-  if (options_.planarity_check) {
-    if (auto refusal = check_planarity(model, e.residuals_m, readings, options_.sensor, options_.planarity_factor)) {
-      fail(std::move(*refusal));
-      return;
+
+  Integrity integrity;
+  const double alpha = options_.false_alarm_rate;
+  if (probes.size() == 3) {
+    std::array<std::optional<CornerObservation>, 2> across;
+    std::size_t k = 0;
+    for (const auto& shot : shots_) {
+      if (shot.role == CornerShotRole::edge && k < across.size()) across[k++] = shot.observation;
+    }
+    check_face_edges(integrity, across, probes, options_.sensor, alpha);
+    if (point_method) {
+      check_shot_on_face(integrity, m == CornerMethod::direct ? "target" : "nearby", readings.front(), probes,
+                         options_.sensor, alpha);
     }
   }
+  if (const auto quality = fit_quality(model, options_.target, readings, options_.sensor)) {
+    if (options_.planarity_check) check_fit(integrity, *quality, alpha);
+    apply_fit_quality(e, *quality, options_.target);
+  }
+  if (!point_method && probes.size() == 3) {
+    check_corner_not_behind_face(integrity, options_.target, e, probes, options_.sensor, alpha);
+  }
+
   CornerResult result;
   result.method = m;
   result.point = e.point;
+  result.uncorrected_point = corrected ? points_of(std::span(readings.data(), 1)).front() : e.point;
   result.covariance = e.covariance;
   result.sigma_m = e.sigma_m;
   result.residuals_m = std::move(e.residuals_m);
@@ -450,6 +492,12 @@ void CornerProcedure::finish() {
   for (const auto& r : readings) sum += (points_of(std::span(&r, 1)).front() - e.point).norm();
   result.support_distance_m = readings.empty() ? 0.0 : sum / static_cast<double>(readings.size());
   result.shots = shots_;
+  result.integrity = std::move(integrity);
+  if (!result.integrity.good()) {
+    const Integrity verdict = result.integrity;
+    fail(integrity_failure(verdict, m, std::make_shared<const CornerResult>(std::move(result))));
+    return;
+  }
   phase_ = Phase::done;
   final_ = std::move(result);
 }

@@ -36,6 +36,12 @@ std::array<Direction, 3> probe_directions(const CornerOptions& options) {
           offset_direction(options.target, face, d, 2 * d)};
 }
 
+std::array<Direction, 2> edge_directions(const CornerOptions& options) {
+  const CornerFace face = options.face.value_or(CornerFace{});
+  const double d = options.probe_offset_rad;
+  return {offset_direction(options.target, face, 2 * d, -d), offset_direction(options.target, face, -d, 2 * d)};
+}
+
 Direction FaceModel::at(double x_a_m, double x_b_m) const {
   return offset_direction(target, face, x_a_m / metres_per_rad_a, x_b_m / metres_per_rad_b);
 }

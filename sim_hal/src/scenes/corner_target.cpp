@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <utility>
 #include <stdexcept>
 
 namespace tachy::sim::scenes {
@@ -55,6 +56,9 @@ void validate(const CornerTargetParams& p) {
   }
   if (!(p.uneven_amplitude_m >= 0.0) || !std::isfinite(p.uneven_amplitude_m)) {
     throw std::invalid_argument("corner target: uneven amplitude must be a finite value >= 0");
+  }
+  if (!(p.backdrop_behind_m >= 0.0) || !std::isfinite(p.backdrop_behind_m)) {
+    throw std::invalid_argument("corner target: the backdrop distance must be a finite value >= 0");
   }
 }
 
@@ -111,9 +115,9 @@ Scene make_corner_target_scene(const CornerTargetParams& p) {
   scene.name = p.name;
   scene.description = fmt::format(
       "thesis 5.2.1.1 corner target '{}': {} m plate, IP {} m from the station, incident angle {:.4f} rad, "
-      "{} grid segments, fillet radius {} m, unevenness {} m (seed {})",
+      "{} grid segments, fillet radius {} m, unevenness {} m (seed {}){}",
       p.name, p.size_m, p.distance_m, p.incident_angle_rad, p.subdivisions, p.fillet_radius_m, p.uneven_amplitude_m,
-      p.seed);
+      p.seed, p.backdrop_behind_m > 0.0 ? fmt::format(", backdrop {} m behind", p.backdrop_behind_m) : std::string());
   scene.materials = {{"target", 0.8}};
 
   std::mt19937_64 rng(p.seed);
@@ -141,6 +145,20 @@ Scene make_corner_target_scene(const CornerTargetParams& p) {
     }
   }
   mesh.material_ids.assign(mesh.triangles.size(), 0);
+  if (p.backdrop_behind_m > 0.0) {
+    // Two triangles, front facing the station like the plate.
+    const Vector3d c = ip - p.backdrop_behind_m * w_axis;
+    const double h = 2.0 * p.size_m;
+    const auto first = static_cast<std::uint32_t>(mesh.vertices.size());
+    for (const auto& [a, b] : {std::pair{-h, -h}, std::pair{h, -h}, std::pair{h, h}, std::pair{-h, h}}) {
+      mesh.vertices.push_back(c + a * u_axis + b * v_axis);
+    }
+    mesh.triangles.push_back({first, first + 1, first + 2});
+    mesh.triangles.push_back({first, first + 2, first + 3});
+    mesh.material_ids.push_back(1);
+    mesh.material_ids.push_back(1);
+    scene.materials.push_back({"backdrop", 0.8});
+  }
 
   scene.default_station.position_world = Vector3d::Zero();
   scene.default_station.heading_rad = 0.0;

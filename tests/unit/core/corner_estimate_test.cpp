@@ -168,18 +168,3 @@ TEST_CASE("degenerate support is an error with a stable code") {
   REQUIRE(std::holds_alternative<core::CornerFailure>(z));
   CHECK(std::get<core::CornerFailure>(z).code == "invalid_options");
 }
-
-TEST_CASE("the planarity check refuses residuals beyond the factor and passes noise") {
-  const core::SensorUncertainty s{0.0, 1e-3, 0.0};
-  std::vector<CornerObservation> r(8, CornerObservation{0.0, 1.5, 10.0});
-  const std::vector<double> noise_like{0.8e-3, -1.1e-3, 0.4e-3, -0.2e-3, 1.3e-3, -0.9e-3, 0.1e-3, -0.5e-3};
-  CHECK_FALSE(core::check_planarity(CornerModel::plane, noise_like, r, s, 3.0).has_value());
-  const std::vector<double> bent{5e-3, -4e-3, 6e-3, -5e-3, 3e-3, -6e-3, 4e-3, -3e-3};
-  auto refusal = core::check_planarity(CornerModel::plane, bent, r, s, 3.0);
-  REQUIRE(refusal.has_value());
-  CHECK(refusal->code == "surface_not_planar");
-  CHECK(refusal->data["residuals_m"].size() == 8);
-  CHECK(refusal->data["limit_m"].get<double>() == doctest::Approx(3e-3));
-  // Point models have nothing to check.
-  CHECK_FALSE(core::check_planarity(CornerModel::support_point, bent, r, s, 3.0).has_value());
-}

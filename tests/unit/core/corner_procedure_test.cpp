@@ -27,9 +27,13 @@ double error_of(const core::CornerStep& step, const World& w) { return (result_o
 TEST_CASE("every method finds the corner of a noise-free planar face head-on") {
   World w;
   CHECK(error_of(corner_test::run(corner_test::options_for(CornerMethod::direct, w), w), w) < 1e-9);
-  // Nearby: the nearby point itself, 2.5 mm from the corner (Table 5.3).
-  CHECK(error_of(corner_test::run(corner_test::options_for(CornerMethod::nearby, w), w), w) ==
-        doctest::Approx(2.5e-3).epsilon(1e-3));
+  // Nearby: the nearby point, 2.5 mm from the corner (Table 5.3), is moved
+  // back to the corner along the face the probes saw; the thesis' point is kept.
+  const auto nearby = result_of(corner_test::run(corner_test::options_for(CornerMethod::nearby, w), w));
+  CHECK((nearby.point - w.ip()).norm() < 1e-8);
+  CHECK((nearby.uncorrected_point - w.ip()).norm() == doctest::Approx(2.5e-3).epsilon(1e-3));
+  CHECK(nearby.integrity.good());
+  CHECK(nearby.integrity.find("depth_step_nearby") != nullptr);
   // Support point head-on: only the sphere-versus-plane range difference.
   CHECK(error_of(corner_test::run(corner_test::options_for(CornerMethod::support_point, w), w), w) < 1e-6);
   for (auto m : {CornerMethod::support_line, CornerMethod::support_plane, CornerMethod::robust_line,
@@ -91,7 +95,9 @@ TEST_CASE("a creased face is refused by the plain plane and measured by the robu
   REQUIRE(std::holds_alternative<core::CornerFailure>(plain));
   const auto& refusal = std::get<core::CornerFailure>(plain);
   CHECK(refusal.code == "surface_not_planar");
-  CHECK(refusal.data["residuals_m"].size() == core::kDefaultPlaneSupports);
+  CHECK(refusal.data["failed"][0] == "sigma0_ratio");
+  REQUIRE(refusal.withheld != nullptr);
+  CHECK(refusal.withheld->residuals_m.size() == core::kDefaultPlaneSupports);
 
   auto robust = corner_test::run(corner_test::options_for(CornerMethod::robust_plane, w), w);
   CHECK(error_of(robust, w) < 2e-3);
@@ -107,8 +113,15 @@ TEST_CASE("robust line finds the straight part beyond a fillet that fools the pl
     const double q = std::max(r - v, 0.0);
     return r - std::sqrt(std::max(r * r - q * q, 0.0));  // q = r: with an FMA (aarch64) r·r − q·q can come out just below 0
   };
-  const double plain = error_of(corner_test::run(corner_test::options_for(CornerMethod::support_line, w), w), w);
-  CHECK(plain > 5e-3);
+  // The plain line lies behind the face its probes saw next to the corner:
+  // refused (corner_integrity.hpp, corner_behind_face), its estimate withheld.
+  const auto plain = corner_test::run(corner_test::options_for(CornerMethod::support_line, w), w);
+  REQUIRE(std::holds_alternative<core::CornerFailure>(plain));
+  const auto& refusal = std::get<core::CornerFailure>(plain);
+  CHECK(refusal.code == "face_mismatch");
+  CHECK(refusal.data["failed"] == nlohmann::json::array({"corner_behind_face"}));
+  REQUIRE(refusal.withheld != nullptr);
+  CHECK((refusal.withheld->point - w.ip()).norm() > 5e-3);
   const double robust = error_of(corner_test::run(corner_test::options_for(CornerMethod::robust_line, w), w), w);
   CHECK(robust < 1e-3);
 }
@@ -182,6 +195,13 @@ TEST_CASE("bad options and missing targets give specific failures") {
   CHECK(std::get<core::CornerFailure>(created).code == "invalid_options");
   CHECK(std::get<core::CornerFailure>(created).data["field"] == "face");
 
+  // The direct method needs the face its probes check.
+  auto faceless = corner_test::options_for(CornerMethod::direct, w);
+  faceless.face.reset();
+  auto no_face = core::CornerProcedure::create(faceless);
+  REQUIRE(std::holds_alternative<core::CornerFailure>(no_face));
+  CHECK(std::get<core::CornerFailure>(no_face).data["field"] == "face");
+
   auto zenith = corner_test::options_for(CornerMethod::direct, w);
   zenith.target.v_rad = 0.0;
   auto z = core::CornerProcedure::create(zenith);
@@ -220,5 +240,50 @@ TEST_CASE("the stated uncertainty covers the error on a noisy planar face") {
     INFO(core::to_string(m) << " covered " << covered << " of " << tests);
     CHECK(covered >= 0.88 * tests);
     CHECK(covered <= 0.995 * tests);
+  }
+}
+
+TEST_CASE("a direct shot split with a wall behind the corner is refused as mixed_target, with advice") {
+  World w;
+  w.backdrop_behind_m = 0.5;
+  // Aimed just outside the plate: the beam (a single ray in this world) hits
+  // the wall, as the lab board's corner does (docs/scenes.md).
+  auto o = corner_test::options_for(CornerMethod::direct, w);
+  o.target = core::offset_direction(o.target, *o.face, -1e-5, -1e-5);
+  const auto step = corner_test::run(o, w);
+  REQUIRE(std::holds_alternative<core::CornerFailure>(step));
+  const auto& f = std::get<core::CornerFailure>(step);
+  CHECK(f.code == "mixed_target");
+  CHECK(f.data["failed"] == nlohmann::json::array({"depth_step_target"}));
+  CHECK(f.data["integrity"]["verdict"] == "failed");
+  CHECK(f.data["advice"].get<std::string>().find("support_plane") != std::string::npos);
+  REQUIRE(f.withheld != nullptr);
+  CHECK((f.withheld->point - w.ip()).norm() > 0.4);
+  // Inside the face the same scene passes.
+  const auto good = result_of(corner_test::run(corner_test::options_for(CornerMethod::direct, w), w));
+  CHECK(good.integrity.good());
+  CHECK((good.point - w.ip()).norm() < 1e-8);
+}
+
+TEST_CASE("the wrong face in front of a wall is refused as face_mismatch by every method") {
+  World w;
+  w.backdrop_behind_m = 0.5;
+  w.sigma_d_m = 0.75e-3;
+  for (const auto m : core::all_corner_methods()) {
+    INFO(core::to_string(m));
+    auto o = corner_test::options_for(m, w);
+    o.face = core::CornerFace{+1, -1};  // upper_right: the wall beyond the corner
+    const auto step = corner_test::run(o, w);
+    REQUIRE(std::holds_alternative<core::CornerFailure>(step));
+    const auto& f = std::get<core::CornerFailure>(step);
+    CHECK(f.code == "face_mismatch");
+    CHECK(f.data["failed"].size() >= 1);
+    CHECK(f.data["failed"][0].get<std::string>().starts_with("edge_"));
+    // The right face passes its edge checks: across them lies the wall.
+    const auto right = corner_test::run(corner_test::options_for(m, w), w);
+    if (const auto* r = std::get_if<core::CornerResult>(&right)) {
+      CHECK(r->integrity.find("edge_h")->passed());
+      CHECK(r->integrity.find("edge_v")->passed());
+    }
   }
 }

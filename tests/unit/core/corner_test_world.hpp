@@ -26,6 +26,8 @@ struct World {
   std::function<double(double, double)> depth = [](double, double) { return 0.0; };
   double sigma_d_m = 0.0;  ///< EDM noise
   std::uint64_t seed = 7;
+  /// A wall parallel to the plate this far behind the IP; 0: nothing behind.
+  double backdrop_behind_m = 0.0;
 
   Vector3d ip() const { return {0.0, 10.0, 0.0}; }
   Eigen::Matrix3d R() const {
@@ -53,8 +55,16 @@ struct World {
     const Vector3d q = t * dir - ip();
     const double u = q.dot(u_axis());
     const double v = q.dot(v_axis());
-    if (u < -1e-12 || v < -1e-12 || u > 2.0 || v > 2.0) return std::nullopt;
+    if (u < -1e-12 || v < -1e-12 || u > 2.0 || v > 2.0) return backdrop(dir);
     return t;
+  }
+
+  std::optional<double> backdrop(const Vector3d& dir) const {
+    if (!(backdrop_behind_m > 0.0)) return std::nullopt;
+    const Vector3d point = ip() - backdrop_behind_m * w_axis();
+    const double along = dir.dot(w_axis());
+    if (std::abs(along) < 1e-12) return std::nullopt;
+    return point.dot(w_axis()) / along;
   }
 
   mutable std::mt19937_64 rng{seed};

@@ -22,6 +22,11 @@ namespace tachy::core {
 /// The mathematical model behind each method.
 enum class CornerModel {
   measured_point,  ///< direct, nearby: G(Hz, V, d) of the one shot (eqn. 4.4)
+  /// nearby with probes: the view ray against the plane through the nearby
+  /// shot (readings[0]) parallel to the probes' plane (readings[1..3]) — the
+  /// nearby point moved back to the corner along the face, so that the
+  /// offset of the nearby method (thesis 5.1.1) is corrected, not stated.
+  point_on_face,
   support_point,   ///< eqn. 5.2: G(Hz_target, V_target, d_support)
   line,            ///< eqns. 5.3–5.7 + the point of the view ray closest to the line (5.1.3.3)
   plane,           ///< eqns. 5.3–5.6 (N ≥ 3 form) + ray–plane intersection, eqns. 5.11–5.12
@@ -68,18 +73,6 @@ std::variant<Eigen::Vector3d, CornerFailure> support_point_bias(const Direction&
 /// second moment of the error about the true value and sigma_m =
 /// sqrt(trace C) stays the RMS length of the error, bias included.
 void add_systematic(CornerEstimate& estimate, const Eigen::Vector3d& bias_m);
-
-/// Planarity (or straightness) check: the fit is refused when the RMS of its
-/// residuals exceeds factor · σ_d, with σ_d the RMS distance uncertainty of the
-/// readings. For pure EDM noise the RMS orthogonal residual is at most
-/// σ_d·sqrt((N − p)/N) (p = 3 plane, 4 line parameters) — the beam's noise
-/// projected on the normal is smaller still — and its relative spread is about
-/// 1/sqrt(2N); a factor of 3 therefore never refuses noise alone for N ≥ 4
-/// while catching structure a few σ deep. A floor of 0.1 mm keeps noise-free
-/// simulations from refusing rounding. Returns the failure, or nullopt.
-std::optional<CornerFailure> check_planarity(CornerModel model, std::span<const double> residuals_m,
-                                             std::span<const CornerObservation> readings,
-                                             const SensorUncertainty& sensor, double factor);
 
 /// Readings → instrument-frame points (eqn. 4.4).
 std::vector<Eigen::Vector3d> points_of(std::span<const CornerObservation> readings);

@@ -12,13 +12,16 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "tachy/core/integrity.hpp"
 #include "tachy/core/pointing_cost.hpp"
 
 namespace tachy::core {
@@ -85,6 +88,7 @@ enum class CornerShotRole {
   nearby,   ///< the nearby / support point
   profile,  ///< robust_line: the cross profile that finds the straight part of the face
   support,  ///< a support point of a line or plane
+  edge,     ///< integrity: just across one of the corner's edges, outside the face
 };
 std::string_view to_string(CornerShotRole role);
 
@@ -136,21 +140,37 @@ struct CornerOptions {
   double neighbourhood_radius_m = 0.075;
   /// First planning shot, this angle inside the face along its bisector.
   double probe_offset_rad = 2e-3;
-  /// Refuse a line or plane whose RMS residual exceeds this many distance σ
-  /// (surface_not_planar). See corner_estimate.hpp for the derivation.
-  double planarity_factor = 3.0;
+  /// The false-alarm rate of every statistical integrity test of the
+  /// corner (corner_integrity.hpp): a good corner is refused by one test in
+  /// 1/alpha.
+  double false_alarm_rate = kIntegrityFalseAlarmRate;
+  /// Refuse a line or plane whose residuals fail the variance factor test
+  /// (surface_not_planar). Off: the test is not made, the covariance still
+  /// grows with the residuals (corner_integrity.hpp).
   bool planarity_check = true;
   /// Plain methods draw automatic support points uniformly in the ROI (as the
   /// thesis' users picked them) from std::mt19937_64(seed).
   std::uint64_t seed = 1;
 };
 
-/// A stable error code ("no_target", "surface_not_planar",
-/// "degenerate_geometry", "invalid_options") with a message and details.
+struct CornerResult;
+
+/// A stable error code ("no_target", "surface_not_planar", "mixed_target",
+/// "face_mismatch", "degenerate_geometry", "invalid_options") with a message
+/// and details. An integrity refusal's data is {"integrity", "failed",
+/// "advice"} (corner_integrity.hpp).
 struct CornerFailure {
+  CornerFailure() = default;
+  CornerFailure(std::string code_, std::string message_, nlohmann::json data_ = nlohmann::json::object(),
+                std::shared_ptr<const CornerResult> withheld_ = nullptr)
+      : code(std::move(code_)), message(std::move(message_)), data(std::move(data_)), withheld(std::move(withheld_)) {}
+
   std::string code;
   std::string message;
   nlohmann::json data = nlohmann::json::object();
+  /// An integrity refusal: the estimate that was not reported, for studies
+  /// that measure what the checks refuse (never sent to a client).
+  std::shared_ptr<const CornerResult> withheld;
 };
 
 struct CornerResult {
@@ -158,7 +178,9 @@ struct CornerResult {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< instrument frame, metres
   /// GUM first-order covariance of `point` (m²), from the sensor terms;
   /// for support_point after automatic probes also the Type B term of eqn.
-  /// 5.2's range difference (corner_estimate.hpp, support_point_bias).
+  /// 5.2's range difference (corner_estimate.hpp, support_point_bias); for
+  /// lines and planes scaled by the a-posteriori variance factor and with the
+  /// Type B term of the surface's relief (corner_integrity.hpp).
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   /// sqrt(trace(covariance)): the RMS length of the 3D error, metres.
   double sigma_m = 0.0;
@@ -170,6 +192,11 @@ struct CornerResult {
   std::vector<CornerShot> shots;             ///< every shot, in order
   /// Mean distance of the used support (or nearby/target) points from `point`.
   double support_distance_m = 0.0;
+  /// nearby: the measured nearby point before its offset from the corner was
+  /// corrected (the thesis' result, eqn. 4.4 of the nearby shot); else `point`.
+  Eigen::Vector3d uncorrected_point = Eigen::Vector3d::Zero();
+  /// The checks the result passed (corner_integrity.hpp).
+  Integrity integrity;
 };
 
 }  // namespace tachy::core

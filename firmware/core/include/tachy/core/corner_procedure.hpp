@@ -13,9 +13,11 @@
 //   }
 //
 // Flow per method (thesis 5.1.1.1, 5.1.2.1, 5.1.3.1, 5.1.4.1):
-//  - direct: one shot at the target.
-//  - otherwise, unless the user gave the support directions: three probes
-//    just inside the corner (corner_support_plan.hpp), then
+//  - with a face (always for direct and automatic support): three probes just
+//    inside the corner and one shot across each of its edges
+//    (corner_support_plan.hpp), then
+//  - direct: one shot at the target;
+//  - explicit support directions: those;
 //  - nearby / support_point: one shot at the nearby point;
 //  - support_line / support_plane: N shots in the ROI, LS fit, planarity check;
 //  - robust_plane: N shots in the neighbourhood (and N at twice its radius when
@@ -24,7 +26,12 @@
 //  - support_point after probes: eqn. 5.2's range difference goes into the
 //    covariance as a Type B term (corner_estimate.hpp, support_point_bias);
 //  - robust_line: a cross profile finds where the face is straight (a fillet
-//    is not), then N shots along the edge there, RANSAC + LS refit.
+//    is not), then N shots along the edge there, RANSAC + LS refit;
+//  - nearby after probes: the nearby point moved back to the corner along the
+//    face (point_on_face);
+//  - finally the integrity checks (corner_integrity.hpp): a corner that fails
+//    them ends as a CornerFailure (mixed_target, face_mismatch,
+//    surface_not_planar) with the verdict in its data.
 #pragma once
 
 #include <cstddef>
@@ -73,6 +80,8 @@ class CornerProcedure {
   /// Called when the queue ran dry: plans the next stage or finishes.
   void advance();
   void plan_after_probes();
+  /// The user's support directions (or nearby direction), in order.
+  void queue_explicit_support();
   void plan_line_after_profile();
   void finish();
   void fail(CornerFailure failure);

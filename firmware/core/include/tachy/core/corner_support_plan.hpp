@@ -42,6 +42,11 @@ Direction offset_direction(const Direction& target, const CornerFace& face, doub
 /// The three probe directions: (δ, δ), (2δ, δ), (δ, 2δ) with δ = probe_offset_rad.
 std::array<Direction, 3> probe_directions(const CornerOptions& options);
 
+/// The two integrity shots just across the corner's edges, outside the face
+/// (corner_integrity.hpp): (2δ, −δ) across the horizontal edge, (−δ, 2δ)
+/// across the vertical one, δ = probe_offset_rad.
+std::array<Direction, 2> edge_directions(const CornerOptions& options);
+
 struct FaceModel {
   Direction target;
   CornerFace face;

@@ -41,6 +41,10 @@ struct CornerTargetParams {
   int subdivisions = kTargetSubdivisions;  ///< grid segments per plate side
   double distance_m = kTargetDistance_m;
   double size_m = kTargetSize_m;
+  /// A flat backdrop this far behind the IP, parallel to the plate's front,
+  /// twice the plate's size each way around the IP (integrity studies: a
+  /// wall behind the target). 0: none, as in the thesis.
+  double backdrop_behind_m = 0.0;
 };
 
 /// Table 5.3's parameters for a surface variant.
@@ -52,7 +56,8 @@ CornerTargetParams corner_target_defaults(TargetSurface surface);
 /// the vertical through the IP so the line of sight meets it at the incident
 /// angle (its left side comes nearer the station). Throws
 /// std::invalid_argument for parameters out of range (subdivisions 1..1000,
-/// angle in (0, π/2], radius below a quarter of the plate, amplitude ≥ 0).
+/// angle in (0, π/2], radius below a quarter of the plate, amplitude ≥ 0,
+/// backdrop distance ≥ 0).
 Scene make_corner_target_scene(const CornerTargetParams& params);
 
 }  // namespace tachy::sim::scenes

@@ -1,0 +1,109 @@
+// SPDX-License-Identifier: Apache-2.0
+// The integrity checks of an assisted corner (thesis ch. 5): whether the
+// readings can support the corner they give, and the terms the stated
+// covariance needs so that it covers the error where they can. Every check is
+// a statistical test at the options' false-alarm rate α (integrity.hpp,
+// kIntegrityFalseAlarmRate) against the instrument's a-priori σ:
+//
+//  - depth_step_<role> (mixed_target): the direct or nearby shot must lie on
+//    the plane of the three probe shots just inside the face. A beam split
+//    between the face and a surface behind it (thesis fig. 5.1), or a shot
+//    where a rounded edge leaves the face, reads another range. Two-sided.
+//  - edge_h, edge_v (face_mismatch): one shot just across each of the
+//    corner's two edges, outside the face, must NOT lie on the face's plane:
+//    a face that continues across an edge has no corner there (the wall seen
+//    past a board's corner, the wrong --face). No return passes (the face
+//    ends). Two-sided.
+//  - sigma0_ratio (surface_not_planar): the variance factor test of the line
+//    or plane fit, r·σ₀²/σ² ~ χ²(r).
+//  - corner_behind_face (face_mismatch): the fitted corner must not lie
+//    behind the probes' face along the view ray. A rounded or worn edge only
+//    removes material (corner_flat_part.hpp), so a corner extrapolated from
+//    the flat part may lie in front of the probes, never behind them; a line
+//    along a rounded edge, or support on another surface, lies behind.
+//    One-sided.
+//
+// Covariance terms for a fit (JCGM 100:2008): the a-posteriori variance
+// factor σ₀²/σ² scales the propagated covariance when it exceeds 1, and the
+// residual variance beyond the noise (the surface's relief about the fitted
+// plane or line, which does not average down at the corner) enters as a
+// Type B term along the view ray.
+//
+// Frames and units as corner_method.hpp: instrument frame, metres, radians.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string_view>
+
+#include "tachy/core/corner_estimate.hpp"
+#include "tachy/core/corner_method.hpp"
+#include "tachy/core/integrity.hpp"
+
+namespace tachy::core {
+
+/// Standard uncertainties below this are the simulator's and rounding's
+/// precision, not the instrument's: noise-free readings are judged against it.
+inline constexpr double kCornerPrecisionFloorM = 3e-5;
+
+/// The two-sided normal limit |z| of a test at false-alarm rate alpha
+/// (sqrt of the χ²(1) quantile; 3.29 at 1e-3).
+double normal_two_sided_limit(double alpha);
+/// The one-sided normal limit z at false-alarm rate alpha (3.09 at 1e-3).
+double normal_one_sided_limit(double alpha);
+
+/// Where a direction meets the plane through the three probe shots: the
+/// range and its standard uncertainty from the probes' sensor terms.
+struct FaceRange {
+  double range_m = 0.0;
+  double sigma_m = 0.0;
+};
+std::optional<FaceRange> face_range(const Direction& direction, std::span<const CornerObservation> probes,
+                                    const SensorUncertainty& sensor);
+
+/// depth_step_<role>: |d_shot − d_face| ≤ z·sqrt(σ_d² + σ_face²). Returns
+/// whether it passed (a face that cannot be evaluated fails).
+bool check_shot_on_face(Integrity& integrity, std::string_view role, const CornerObservation& shot,
+                        std::span<const CornerObservation> probes, const SensorUncertainty& sensor, double alpha);
+
+/// edge_h (across the horizontal edge) and edge_v (across the vertical
+/// edge): |d_edge − d_face| ≥ z·σ, or no return at all (value +∞, shown as
+/// null in JSON).
+void check_face_edges(Integrity& integrity, const std::array<std::optional<CornerObservation>, 2>& across,
+                      std::span<const CornerObservation> probes, const SensorUncertainty& sensor, double alpha);
+
+/// The residuals of a line or plane fit against the a-priori σ of each
+/// reading projected on the residual's direction (plane: the normal; line:
+/// perpendicular to it, EDM noise dominant).
+struct FitQuality {
+  double redundancy = 0.0;          ///< plane N − 3; line N − 2 (the noise spans one direction per point)
+  double weighted_sum = 0.0;        ///< Σ rᵢ²/σᵢ² ~ χ²(redundancy) when the model holds
+  double variance_factor = 1.0;     ///< σ₀²/σ² = weighted_sum / redundancy
+  double relief_variance_m2 = 0.0;  ///< residual variance beyond the noise, along the residual direction
+  double range_per_offset = 1.0;    ///< metres of corner range per metre of surface offset at the target
+};
+/// nullopt for point models, too few readings or a degenerate fit.
+std::optional<FitQuality> fit_quality(CornerModel model, const Direction& target,
+                                      std::span<const CornerObservation> readings, const SensorUncertainty& sensor);
+
+/// sigma0_ratio: σ₀/σ ≤ sigma0_ratio_limit(alpha, r).
+bool check_fit(Integrity& integrity, const FitQuality& quality, double alpha);
+
+/// C ← max(1, σ₀²/σ²)·C + (relief · range_per_offset)² r̂ r̂ᵀ.
+void apply_fit_quality(CornerEstimate& estimate, const FitQuality& quality, const Direction& target);
+
+/// corner_behind_face: (t_fit − t_face) ≤ z₁·sqrt(σ_fit² + σ_face²) along
+/// the view ray, σ_fit from the estimate's covariance.
+bool check_corner_not_behind_face(Integrity& integrity, const Direction& target, const CornerEstimate& estimate,
+                                  std::span<const CornerObservation> probes, const SensorUncertainty& sensor,
+                                  double alpha);
+
+/// The job failure of a failed verdict: the code of the first failed check in
+/// the order edge_*, depth_step_*, sigma0_ratio, corner_behind_face; data
+/// {"integrity", "failed", "advice"}; `withheld` the estimate not reported.
+CornerFailure integrity_failure(const Integrity& integrity, CornerMethod method,
+                                std::shared_ptr<const CornerResult> withheld);
+
+}  // namespace tachy::core

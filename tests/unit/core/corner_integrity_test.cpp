@@ -1,0 +1,130 @@
+// SPDX-License-Identifier: Apache-2.0
+// The corner integrity checks one by one: each with a case that passes and
+// one that fails (core/corner_integrity.hpp).
+#include "tachy/core/corner_integrity.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "tachy/geometry/spherical.hpp"
+
+using namespace tachy;
+using core::CornerObservation;
+using core::Direction;
+
+namespace {
+
+/// A reading of the point p (instrument frame), with `extra` metres added to its range.
+CornerObservation reading_of(const Eigen::Vector3d& p, double extra = 0.0) {
+  const auto polar = geometry::polar_from_xyz(p);
+  return {polar.hz_rad, polar.v_rad, polar.distance_m + extra};
+}
+
+/// Three probes on the wall y = 10 m, around x = z = 0.02 m.
+std::vector<CornerObservation> wall_probes() {
+  return {reading_of({-0.02, 10, -0.02}), reading_of({-0.04, 10, -0.02}), reading_of({-0.02, 10, -0.04})};
+}
+
+const core::SensorUncertainty kSensor{0.0, 0.75e-3, 0.0};
+constexpr double kAlpha = core::kIntegrityFalseAlarmRate;
+
+}  // namespace
+
+TEST_CASE("the normal limits are the chi-square(1) quantiles") {
+  CHECK(core::normal_two_sided_limit(1e-3) == doctest::Approx(3.2905).epsilon(1e-4));
+  CHECK(core::normal_one_sided_limit(1e-3) == doctest::Approx(3.0902).epsilon(1e-4));
+}
+
+TEST_CASE("face_range predicts the range on the probes' plane with its uncertainty") {
+  const auto face = core::face_range({0.0, std::numbers::pi / 2}, wall_probes(), kSensor);
+  REQUIRE(face.has_value());
+  CHECK(face->range_m == doctest::Approx(10.0).epsilon(1e-9));
+  // Extrapolated from three shots: 3 d1 - d2 - d3, sqrt(11) sigma along the ray.
+  CHECK(face->sigma_m == doctest::Approx(std::sqrt(11.0) * 0.75e-3).epsilon(0.02));
+}
+
+TEST_CASE("depth_step passes a shot on the face and refuses one on the wall behind") {
+  core::Integrity on;
+  CHECK(core::check_shot_on_face(on, "target", reading_of({0, 10, 0}, 1e-3), wall_probes(), kSensor, kAlpha));
+  CHECK(on.find("depth_step_target")->limit == doctest::Approx(3.2905 * std::hypot(0.75e-3, std::sqrt(11.0) * 0.75e-3)).epsilon(0.02));
+  core::Integrity behind;
+  CHECK_FALSE(core::check_shot_on_face(behind, "target", reading_of({0, 10.5, 0}), wall_probes(), kSensor, kAlpha));
+  CHECK(behind.find("depth_step_target")->value == doctest::Approx(0.5).epsilon(1e-6));
+}
+
+TEST_CASE("edge checks pass where the face ends and refuse a face that continues across its edge") {
+  core::Integrity ends;
+  // Across the horizontal edge: the wall 0.5 m behind; across the vertical one: nothing.
+  core::check_face_edges(ends, {reading_of({-0.04, 10.5, 0.02}), std::nullopt}, wall_probes(), kSensor, kAlpha);
+  CHECK(ends.good());
+  CHECK(std::isinf(ends.find("edge_v")->value));
+  core::Integrity continues;
+  core::check_face_edges(continues, {reading_of({-0.04, 10, 0.02}), reading_of({0.02, 10.5, -0.04})},
+                         wall_probes(), kSensor, kAlpha);
+  CHECK_FALSE(continues.find("edge_h")->passed());
+  CHECK(continues.find("edge_v")->passed());
+  const auto failure = core::integrity_failure(continues, core::CornerMethod::support_plane, nullptr);
+  CHECK(failure.code == "face_mismatch");
+  CHECK(failure.data["failed"] == nlohmann::json::array({"edge_h"}));
+  CHECK(failure.data["advice"].get<std::string>().find("face") != std::string::npos);
+}
+
+TEST_CASE("the variance factor test passes noise and refuses relief, and the covariance grows with the residuals") {
+  // Ten shots on the wall y = 10 with range errors of +-0.75 mm (sigma) or +-5 mm.
+  const auto shots = [](double amplitude) {
+    std::vector<CornerObservation> r;
+    for (int i = 0; i < 10; ++i) {
+      const double x = -0.05 - 0.03 * (i % 5), z = -0.05 - 0.05 * (i / 5);
+      r.push_back(reading_of({x, 10, z}, (i % 2 == 0 ? 1 : -1) * amplitude * ((i % 3) == 0 ? 1.0 : 0.5)));
+    }
+    return r;
+  };
+  const Direction target{0.0, std::numbers::pi / 2};
+  const auto noise = core::fit_quality(core::CornerModel::plane, target, shots(0.75e-3), kSensor);
+  REQUIRE(noise.has_value());
+  CHECK(noise->redundancy == 7.0);
+  core::Integrity passes;
+  CHECK(core::check_fit(passes, *noise, kAlpha));
+  const auto relief = core::fit_quality(core::CornerModel::plane, target, shots(5e-3), kSensor);
+  REQUIRE(relief.has_value());
+  core::Integrity fails;
+  CHECK_FALSE(core::check_fit(fails, *relief, kAlpha));
+  CHECK(core::integrity_failure(fails, core::CornerMethod::support_plane, nullptr).code == "surface_not_planar");
+  // Relief beyond the noise enters the covariance along the view ray.
+  CHECK(relief->relief_variance_m2 > 4e-6);
+  core::CornerEstimate e;
+  e.covariance = Eigen::Matrix3d::Identity() * 1e-8;
+  core::apply_fit_quality(e, *relief, target);
+  CHECK(e.covariance(1, 1) > relief->relief_variance_m2);
+  CHECK(e.sigma_m == doctest::Approx(std::sqrt(e.covariance.trace())));
+  // Point models have no fit to judge.
+  CHECK_FALSE(core::fit_quality(core::CornerModel::measured_point, target, shots(0.0), kSensor).has_value());
+}
+
+TEST_CASE("corner_behind_face passes a corner on the face and refuses one behind it") {
+  core::CornerEstimate on;
+  on.point = {0.0, 10.0, 0.0};
+  on.covariance = Eigen::Matrix3d::Identity() * 1e-8;
+  core::Integrity good;
+  CHECK(core::check_corner_not_behind_face(good, {0.0, std::numbers::pi / 2}, on, wall_probes(), kSensor, kAlpha));
+  core::CornerEstimate behind = on;
+  behind.point.y() = 10.02;  // a line along a rounded edge, 20 mm behind
+  core::Integrity bad;
+  CHECK_FALSE(core::check_corner_not_behind_face(bad, {0.0, std::numbers::pi / 2}, behind, wall_probes(), kSensor, kAlpha));
+  const auto failure = core::integrity_failure(bad, core::CornerMethod::support_line, nullptr);
+  CHECK(failure.code == "face_mismatch");
+  CHECK(failure.data["integrity"]["verdict"] == "failed");
+}
+
+TEST_CASE("a mixed shot is reported before a planarity failure and names the shot in its advice") {
+  core::Integrity both;
+  both.check("sigma0_ratio", 3.0, core::CheckBound::at_most, 1.5, "", "test");
+  both.check("depth_step_nearby", 0.5, core::CheckBound::at_most, 0.01, "m", "test");
+  const auto failure = core::integrity_failure(both, core::CornerMethod::nearby, nullptr);
+  CHECK(failure.code == "mixed_target");
+  CHECK(failure.data["advice"].get<std::string>().find("nearby shot") != std::string::npos);
+  CHECK(failure.data["failed"].size() == 2);
+}
