@@ -25,6 +25,7 @@
 // with the plate's face (lower_left) and with the wrong face (upper_right).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <boost/asio/io_context.hpp>
@@ -33,6 +34,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -330,6 +332,7 @@ struct CellSummary {
   double support_sum = 0.0;
   std::size_t runs = 0, reported_good = 0, wrong_but_good = 0, covered = 0;
   std::map<std::string, std::size_t> refused;  ///< code → count (not reported good)
+  std::vector<double> error_ratios;            ///< error / sigma_m of the results reported good
   ErrorStats stats, stats_rounded;
 
   void add(const Outcome& o) {
@@ -344,6 +347,7 @@ struct CellSummary {
       return;
     }
     ++reported_good;
+    error_ratios.push_back(o.sigma_m > 0.0 ? o.error_m / o.sigma_m : std::numeric_limits<double>::infinity());
     if (o.error_m <= 2.0 * o.sigma_m) ++covered;
     if (o.error_m > std::max(3.0 * o.sigma_m, kWrongFloor_m)) ++wrong_but_good;
   }
@@ -352,6 +356,14 @@ struct CellSummary {
     return reported_good == 0 ? 0.0 : static_cast<double>(covered) / static_cast<double>(reported_good);
   }
   double support() const { return errors.empty() ? 0.0 : support_sum / static_cast<double>(errors.size()); }
+  /// Median of error / sigma_m over the results reported good (0 when none;
+  /// text table only: `merge` cannot pool medians).
+  double median_ratio() const {
+    if (error_ratios.empty()) return 0.0;
+    std::vector<double> v = error_ratios;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  }
   std::string refused_text() const {
     std::string out;
     for (const auto& [code, count] : refused) out += fmt::format("{}{}x{}", out.empty() ? "" : " ", count, code);
@@ -445,18 +457,16 @@ int run(const Options& opt) {
     out["cells"] = nlohmann::json::array();
     out["adversarial"] = nlohmann::json::array();
     for (const auto& cell : cells) {
-      nlohmann::json c = {{"method", method_name(cell)}, {"integrity", cell.integrity_json()}};
-      for (auto& [key, value] : cell.integrity_json().items()) c[key] = value;
+      nlohmann::json c = cell.integrity_json();
+      c["method"] = method_name(cell);
       if (cell.adversarial < kNoAdversarial) {
         const auto& adv = kAdversarial[cell.adversarial];
         c["case"] = adv.label;
         c["backdrop_behind_m"] = adv.backdrop_behind_m;
         c["face"] = adv.face_label;
-        c.erase("integrity");
         out["adversarial"].push_back(std::move(c));
         continue;
       }
-      c.erase("integrity");
       c["angle"] = kAngles[cell.angle].label;
       c["surface"] = kSurfaceLabels[cell.surface];
       c["noise"] = kNoiseLabels[cell.noise];
@@ -508,25 +518,25 @@ int run(const Options& opt) {
     }
   std::printf("\nIntegrity: what the device reports (reference: the virtual sharp corner); wrong = reported good with "
               "an error above 3 sigma and 1 mm; cov = 2-sigma coverage of the results reported good\n");
-  std::printf("%-7s %-7s %-5s %-14s | %6s %6s %6s %6s | %s\n", "angle", "surface", "noise", "method", "good", "refus",
-              "wrong", "cov", "refused by code");
+  std::printf("%-7s %-7s %-5s %-14s | %6s %6s %6s %6s %6s | %s\n", "angle", "surface", "noise", "method", "good",
+              "refus", "wrong", "cov", "e/s", "refused by code");
   for (const auto& c : cells) {
     if (c.adversarial < kNoAdversarial) continue;
-    std::printf("%-7s %-7s %-5s %-14s | %6zu %6zu %6zu %6.3f | %s\n", kAngles[c.angle].label, kSurfaceLabels[c.surface],
-                kNoiseLabels[c.noise], method_name(c).c_str(), c.reported_good, c.refused_total(), c.wrong_but_good,
-                c.coverage(), c.refused_text().c_str());
+    std::printf("%-7s %-7s %-5s %-14s | %6zu %6zu %6zu %6.3f %6.2f | %s\n", kAngles[c.angle].label,
+                kSurfaceLabels[c.surface], kNoiseLabels[c.noise], method_name(c).c_str(), c.reported_good,
+                c.refused_total(), c.wrong_but_good, c.coverage(), c.median_ratio(), c.refused_text().c_str());
   }
   if (opt.adversarial) {
     std::printf("\nAdversarial (planar plate, 0.5pi, n2): backdrop behind the plate, measured with the plate's face "
                 "and the wrong one\n");
-    std::printf("%-5s %-6s %-12s %-14s | %6s %6s %6s %6s | %s\n", "case", "behind", "face", "method", "good",
-                "refus", "wrong", "cov", "refused by code");
+    std::printf("%-5s %-6s %-12s %-14s | %6s %6s %6s %6s %6s | %s\n", "case", "behind", "face", "method", "good",
+                "refus", "wrong", "cov", "e/s", "refused by code");
     for (const auto& c : cells) {
       if (c.adversarial >= kNoAdversarial) continue;
       const auto& adv = kAdversarial[c.adversarial];
-      std::printf("%-5s %6.3f %-12s %-14s | %6zu %6zu %6zu %6.3f | %s\n", adv.label, adv.backdrop_behind_m,
+      std::printf("%-5s %6.3f %-12s %-14s | %6zu %6zu %6zu %6.3f %6.2f | %s\n", adv.label, adv.backdrop_behind_m,
                   adv.face_label, method_name(c).c_str(), c.reported_good, c.refused_total(), c.wrong_but_good,
-                  c.coverage(), c.refused_text().c_str());
+                  c.coverage(), c.median_ratio(), c.refused_text().c_str());
     }
   }
   return 0;

@@ -159,6 +159,19 @@ bool check_corner_not_behind_face(Integrity& integrity, const Direction& target,
                          normal_one_sided_limit(alpha) * sigma, "m", basis);
 }
 
+bool check_profile_agreement(Integrity& integrity, const Direction& crossing, const CornerEstimate& line,
+                             const CornerEstimate& profile, double alpha) {
+  const Eigen::Vector3d r = unit_ray(crossing);
+  const double variance = r.dot(line.covariance * r) + r.dot(profile.covariance * r);
+  const double sigma = floored(std::sqrt(std::max(0.0, variance)));
+  return integrity.check(
+      "profile_agreement", std::abs(line.point.dot(r) - profile.point.dot(r)), CheckBound::at_most,
+      normal_two_sided_limit(alpha) * sigma, "m",
+      fmt::format("the line along the edge against the straight part of the profile across it, both extrapolated to "
+                  "where the profile crosses the edge: two-sided normal test, {}",
+                  alpha_text(alpha)));
+}
+
 CornerFailure integrity_failure(const Integrity& integrity, CornerMethod method,
                                 std::shared_ptr<const CornerResult> withheld) {
   const auto failures = integrity.failures();
@@ -192,6 +205,11 @@ CornerFailure integrity_failure(const Integrity& integrity, CornerMethod method,
                        "smaller roi_radius_m, or support directions on one flat part"
                  : "the support points do not fit the model within the instrument's noise: measure on a flatter part "
                    "or with more support shots";
+  } else if (first_with("profile_agreement")) {
+    code = "surface_not_planar";
+    advice =
+        "the line along the edge and the profile across it give different corners: the face next to the corner is "
+        "not one plane (facets, a rounded edge); use robust_plane, or support directions on one flat part";
   } else if (first_with("corner_behind_face")) {
     code = "face_mismatch";
     advice =

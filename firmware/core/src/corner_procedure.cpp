@@ -305,6 +305,10 @@ void CornerProcedure::plan_line_after_profile() {
     if (line.distance_m(points[i]) > walk_limit) break;
     first_straight = i;
   }
+  profile_straight_.clear();
+  for (std::size_t i = first_straight; i <= far; ++i) {
+    if (line.distance_m(points[i]) <= walk_limit) profile_straight_.push_back(readings[i]);
+  }
   const double edge_distance =
       std::max(layout[shot_of_layout[first_straight]].y(), robust_clearance_m(options_, *face_));
   phase_ = Phase::line;
@@ -474,6 +478,16 @@ void CornerProcedure::finish() {
   if (const auto quality = fit_quality(model, options_.target, readings, options_.sensor)) {
     if (options_.planarity_check) check_fit(integrity, *quality, alpha);
     apply_fit_quality(e, *quality, options_.target);
+  }
+  if (m == CornerMethod::robust_line && face_ && profile_straight_.size() >= 2) {
+    // Both lines extrapolated to the point of the edge where the profile
+    // crosses it: on one plane they meet there.
+    const Direction crossing = face_->at(profile_x_a_m_, 0.0);
+    auto along = estimate_corner(CornerModel::line, crossing, readings, options_.sensor, 0.0);
+    auto across = estimate_corner(CornerModel::line, crossing, profile_straight_, options_.sensor, 0.0);
+    const auto* a = std::get_if<CornerEstimate>(&along);
+    const auto* b = std::get_if<CornerEstimate>(&across);
+    if (a != nullptr && b != nullptr) check_profile_agreement(integrity, crossing, *a, *b, alpha);
   }
   if (!point_method && probes.size() == 3) {
     check_corner_not_behind_face(integrity, options_.target, e, probes, options_.sensor, alpha);

@@ -128,3 +128,20 @@ TEST_CASE("a mixed shot is reported before a planarity failure and names the sho
   CHECK(failure.data["advice"].get<std::string>().find("nearby shot") != std::string::npos);
   CHECK(failure.data["failed"].size() == 2);
 }
+
+TEST_CASE("profile_agreement passes two lines of one plane and refuses a profile on a rounded edge") {
+  const Direction crossing{0.0, std::numbers::pi / 2};
+  core::CornerEstimate along;
+  along.point = {0.0, 10.0, 0.0};
+  along.covariance = Eigen::Matrix3d::Identity() * 0.25e-6;  // 0.5 mm per axis
+  core::CornerEstimate across = along;
+  across.point.y() = 10.0008;  // within noise
+  core::Integrity same;
+  CHECK(core::check_profile_agreement(same, crossing, along, across, kAlpha));
+  across.point.y() = 10.0134;  // the profile on a 30 mm rounded vertical edge, 13.4 mm deep
+  core::Integrity rounded;
+  CHECK_FALSE(core::check_profile_agreement(rounded, crossing, along, across, kAlpha));
+  const auto failure = core::integrity_failure(rounded, core::CornerMethod::robust_line, nullptr);
+  CHECK(failure.code == "surface_not_planar");
+  CHECK(failure.data["advice"].get<std::string>().find("robust_plane") != std::string::npos);
+}

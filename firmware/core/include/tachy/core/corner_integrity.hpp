@@ -22,6 +22,8 @@
 //    the flat part may lie in front of the probes, never behind them; a line
 //    along a rounded edge, or support on another surface, lies behind.
 //    One-sided.
+//  - profile_agreement (surface_not_planar): robust_line's line along the
+//    edge and its profile across it must give the same corner. Two-sided.
 //
 // Covariance terms for a fit (JCGM 100:2008): the a-posteriori variance
 // factor σ₀²/σ² scales the propagated covariance when it exceeds 1, and the
@@ -100,8 +102,19 @@ bool check_corner_not_behind_face(Integrity& integrity, const Direction& target,
                                   std::span<const CornerObservation> probes, const SensorUncertainty& sensor,
                                   double alpha);
 
+/// profile_agreement (surface_not_planar): robust_line's line along the edge
+/// and the straight part of its profile across the edge, both extrapolated to
+/// the edge point where the profile crosses it (`crossing`: that point's
+/// direction; the estimates lie on its ray), must agree along that ray:
+/// |t_line − t_profile| ≤ z·sqrt(σ_line² + σ_profile²). On one plane the two
+/// lines meet there; if they do not, the face next to the corner is not one
+/// plane (facets, a rounded vertical edge under the profile).
+bool check_profile_agreement(Integrity& integrity, const Direction& crossing, const CornerEstimate& line,
+                             const CornerEstimate& profile, double alpha);
+
 /// The job failure of a failed verdict: the code of the first failed check in
-/// the order edge_*, depth_step_*, sigma0_ratio, corner_behind_face; data
+/// the order edge_*, depth_step_*, sigma0_ratio, profile_agreement,
+/// corner_behind_face; data
 /// {"integrity", "failed", "advice"}; `withheld` the estimate not reported.
 CornerFailure integrity_failure(const Integrity& integrity, CornerMethod method,
                                 std::shared_ptr<const CornerResult> withheld);

@@ -104,6 +104,8 @@ class CornerProcedure {
   std::size_t support_count_ = 0;
   double profile_x_a_m_ = 0.0;       ///< robust_line: where the current cross profile runs
   std::size_t profile_start_ = 0;    ///< robust_line: first shot of the current profile
+  /// robust_line: the profile's readings on the straight part of the face.
+  std::vector<CornerObservation> profile_straight_;
   std::optional<std::size_t> ring_start_;  ///< robust_plane: first shot of the second scale
 };
 
