@@ -153,7 +153,9 @@ struct Outcome {
   double error_m = 0.0;    ///< reported (or withheld) point against the virtual sharp corner
   double sigma_m = 0.0;
   double thesis_error_m = 0.0;          ///< Table 5.4: the thesis' estimate (nearby uncorrected)
-  double thesis_error_rounded_m = 0.0;  ///< … against the point on the rounded surface
+  /// … against the point on the rounded surface; nullopt when the view ray
+  /// through the virtual corner misses the surface (0.25pi fillet).
+  std::optional<double> thesis_error_rounded_m;
   double support_distance_m = 0.0;
 };
 
@@ -202,7 +204,7 @@ Eigen::Vector3d point_of(const core::CornerObservation& o) {
 /// move, measure, feed the procedure. `rounded` is the point where the view
 /// ray through the virtual corner meets the surface (= truth without fillet).
 Outcome run_corner(sim::SimInstrument& instrument, boost::asio::io_context& io, const core::CornerOptions& options,
-                   const Eigen::Vector3d& truth, const Eigen::Vector3d& rounded) {
+                   const Eigen::Vector3d& truth, const std::optional<Eigen::Vector3d>& rounded) {
   Outcome out;
   auto created = core::CornerProcedure::create(options);
   if (auto* f = std::get_if<core::CornerFailure>(&created)) {
@@ -244,7 +246,7 @@ Outcome run_corner(sim::SimInstrument& instrument, boost::asio::io_context& io, 
     out.error_m = (r->point - truth).norm();
     out.sigma_m = r->sigma_m;
     out.thesis_error_m = (r->uncorrected_point - truth).norm();
-    out.thesis_error_rounded_m = (r->uncorrected_point - rounded).norm();
+    if (rounded) out.thesis_error_rounded_m = (r->uncorrected_point - *rounded).norm();
     // Table 5.4's first column: the support shots' distance from the true corner.
     double sum = 0.0;
     for (const auto i : r->support_indices) sum += (point_of(*r->shots[i].observation) - truth).norm();
@@ -254,10 +256,11 @@ Outcome run_corner(sim::SimInstrument& instrument, boost::asio::io_context& io, 
 }
 
 /// Where the view ray from the station through `truth` first meets the
-/// scene; `truth` itself when it misses.
-Eigen::Vector3d surface_on_view_ray(const sim::SceneRaycaster& raycaster, const Eigen::Vector3d& truth) {
+/// scene; nullopt when it misses.
+std::optional<Eigen::Vector3d> surface_on_view_ray(const sim::SceneRaycaster& raycaster, const Eigen::Vector3d& truth) {
   const auto hit = raycaster.nearest(geometry::make_ray(Eigen::Vector3d::Zero(), truth.normalized()));
-  return hit ? Eigen::Vector3d(hit->distance_m * truth.normalized()) : truth;
+  if (!hit) return std::nullopt;
+  return Eigen::Vector3d(hit->distance_m * truth.normalized());
 }
 
 /// A worker: its own io_context, scenes and simulators.
@@ -291,7 +294,9 @@ void run_items(const Options& opt, const std::vector<Item>& items, std::size_t f
       raycaster = entry.second;
     }
     const Eigen::Vector3d truth = scene->corners.front().p_world;  // "ip"; station = world frame
-    const Eigen::Vector3d rounded = surface_on_view_ray(*raycaster, truth);
+    // The thesis' fillet reference; the virtual corner itself on sharp plates.
+    const std::optional<Eigen::Vector3d> rounded =
+        kSurfaces[it.surface] == TargetSurface::fillet ? surface_on_view_ray(*raycaster, truth) : truth;
     const sim::InstrumentProfile profile = study_profile(it.noise);
     const core::CornerFace face = adversarial ? kAdversarial[it.adversarial].face : core::CornerFace{-1, +1};
     auto& out = results[k];
@@ -339,7 +344,7 @@ struct CellSummary {
     ++runs;
     if (o.estimated) {
       errors.push_back(o.thesis_error_m);
-      errors_rounded.push_back(o.thesis_error_rounded_m);
+      if (o.thesis_error_rounded_m) errors_rounded.push_back(*o.thesis_error_rounded_m);
       support_sum += o.support_distance_m;
     }
     if (!o.reported) {
@@ -475,7 +480,7 @@ int run(const Options& opt) {
       c["mean_error_m"] = cell.stats.mean;
       c["d_sigma_m"] = cell.stats.sigma;
       c["support_distance_m"] = cell.support();
-      if (kSurfaces[cell.surface] == TargetSurface::fillet) {
+      if (kSurfaces[cell.surface] == TargetSurface::fillet && !cell.errors_rounded.empty()) {
         c["mean_error_rounded_m"] = cell.stats_rounded.mean;
         c["d_sigma_rounded_m"] = cell.stats_rounded.sigma;
       }
@@ -483,7 +488,8 @@ int run(const Options& opt) {
     }
     out["reference"] = {{"mean_error_m", "the virtual sharp corner (scene corner 'ip')"},
                         {"mean_error_rounded_m",
-                         "fillet only: where the corner's view ray meets the rounded surface (the thesis' reference)"}};
+                         "fillet only: where the corner's view ray meets the rounded surface (the thesis' reference); "
+                         "absent where that ray misses the surface"}};
     out["wall_s"] = wall_s;
     std::printf("%s\n", out.dump().c_str());
     return 0;
@@ -507,14 +513,18 @@ int run(const Options& opt) {
                     c1.stats.sigma, th.d_n1, th.s_n1, c2.support(), c2.stats.mean, c2.stats.sigma, th.d_n2, th.s_n2);
       }
   std::printf("\nTable 5.4, fillet rows against the point where the view ray meets the rounded surface (the thesis' "
-              "reference)\n");
+              "reference; n/a: no estimate, or the ray through the virtual corner misses the surface)\n");
   std::printf("%-7s %-14s | %10s %10s | %10s %10s\n", "angle", "method", "d[m] n1", "s(d) n1", "d[m] n2", "s(d) n2");
   for (std::size_t a = 0; a < kAngles.size(); ++a)
     for (std::size_t m = 0; m < methods.size(); ++m) {
       const auto& c1 = cells[index[{a, 2, 0, m, kNoAdversarial}]];
       const auto& c2 = cells[index[{a, 2, 1, m, kNoAdversarial}]];
-      std::printf("%-7s %-14s | %10.3e %10.3e | %10.3e %10.3e\n", kAngles[a].label, method_name(c1).c_str(),
-                  c1.stats_rounded.mean, c1.stats_rounded.sigma, c2.stats_rounded.mean, c2.stats_rounded.sigma);
+      const auto shown = [](const CellSummary& c, double x) {
+        return c.errors_rounded.empty() ? std::string("n/a") : fmt::format("{:.3e}", x);
+      };
+      std::printf("%-7s %-14s | %10s %10s | %10s %10s\n", kAngles[a].label, method_name(c1).c_str(),
+                  shown(c1, c1.stats_rounded.mean).c_str(), shown(c1, c1.stats_rounded.sigma).c_str(),
+                  shown(c2, c2.stats_rounded.mean).c_str(), shown(c2, c2.stats_rounded.sigma).c_str());
     }
   std::printf("\nIntegrity: what the device reports (reference: the virtual sharp corner); wrong = reported good with "
               "an error above 3 sigma and 1 mm; cov = 2-sigma coverage of the results reported good\n");
