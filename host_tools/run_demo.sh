@@ -80,7 +80,8 @@ for method in direct nearby support_point support_line support_plane robust_line
     printf "%-14s %9.4f %9.4f %9.4f %11.2f %11.2f %7d\n", m, x, y, z, 1e3 * e, 1e3 * s, n }'
 done
 printf '\ndirect aims the beam at the corner itself: its footprint straddles the board and the wall\n'
-printf 'behind (thesis fig. 5.1); the support methods intersect the view ray with a fitted line or plane.\n'
+printf 'behind (thesis fig. 5.1), which the probe shots on the board reveal, so it is refused rather\n'
+printf 'than reported; the support methods intersect the view ray with a fitted line or plane.\n'
 
 # Registration to the CAD model without control points (thesis ch. 6). The
 # lab's CAD model (room, window and door recesses; no skirting, no board) goes

@@ -38,29 +38,7 @@ void print_corner(std::ostream& out, const json& r) {
     fmt::print(out, "{} shots, support at {:.1f} mm from the corner on average\n",
                r.value("measurements", json::array()).size(), 1e3 * r.value("support_distance_m", 0.0));
   }
-  // The integrity verdict: every check of a reported corner passed; a refused
-  // one names the checks that failed, by how much (the advice follows the error).
-  const json* integrity = r.contains("integrity") ? &r["integrity"] : nullptr;
-  if (integrity == nullptr && r.contains("error_data") && r["error_data"].contains("integrity")) {
-    integrity = &r["error_data"]["integrity"];
-  }
-  if (integrity == nullptr) return;
-  for (const auto& c : integrity->value("checks", json::array())) {
-    if (c.value("passed", true)) continue;
-    const std::string unit = c.value("unit", std::string{});
-    const double scale = unit == "m" ? 1e3 : 1.0;
-    const std::string shown = unit == "m" ? " mm" : "";
-    const auto number = [&](const char* key) {
-      return c.contains(key) && c[key].is_number() ? fmt::format("{:.3g}{}", scale * c[key].get<double>(), shown)
-                                                   : std::string("none");
-    };
-    fmt::print(out, "check failed: {} {} (limit {} {}) -- {}\n", c.value("name", std::string{}), number("value"),
-               c.value("bound", std::string{}) == "at_least" ? "at least" : "at most", number("limit"),
-               c.value("basis", std::string{}));
-  }
-  if (integrity->value("verdict", std::string{}) == "good") {
-    fmt::print(out, "integrity: good ({} checks)\n", integrity->value("checks", json::array()).size());
-  }
+  print_integrity(out, r);
 }
 
 std::vector<json> read_targets(const std::string& source, AngleUnit unit) {

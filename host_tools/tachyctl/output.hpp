@@ -56,6 +56,34 @@ inline std::string metres_text(const nlohmann::json& value) {
   return value.is_number() ? fmt::format("{:.4f} m", value.get<double>()) : std::string{"-"};
 }
 
+/// A result's integrity verdict (PROTOCOL.md §7.5), from `integrity` or, for
+/// a refused job, `error_data.integrity`: each failed check with its value,
+/// its limit and where the limit comes from (lengths in mm), or one line when
+/// every check passed. Nothing when the result carries no verdict.
+inline void print_integrity(std::ostream& out, const nlohmann::json& r) {
+  const nlohmann::json* integrity = r.contains("integrity") ? &r["integrity"] : nullptr;
+  if (integrity == nullptr && r.contains("error_data") && r["error_data"].contains("integrity")) {
+    integrity = &r["error_data"]["integrity"];
+  }
+  if (integrity == nullptr || !integrity->is_object()) return;
+  for (const auto& c : integrity->value("checks", nlohmann::json::array())) {
+    if (c.value("passed", true)) continue;
+    const std::string unit = c.value("unit", std::string{});
+    const double scale = unit == "m" ? 1e3 : 1.0;
+    const std::string shown = unit == "m" ? " mm" : (unit.empty() ? "" : " " + unit);
+    const auto number = [&](const char* key) {
+      return c.contains(key) && c[key].is_number() ? fmt::format("{:.3g}{}", scale * c[key].get<double>(), shown)
+                                                   : std::string("none");
+    };
+    fmt::print(out, "check failed: {} {} (limit {} {}) -- {}\n", c.value("name", std::string{}), number("value"),
+               c.value("bound", std::string{}) == "at_least" ? "at least" : "at most", number("limit"),
+               c.value("basis", std::string{}));
+  }
+  if (integrity->value("verdict", std::string{}) == "good") {
+    fmt::print(out, "integrity: good ({} checks)\n", integrity->value("checks", nlohmann::json::array()).size());
+  }
+}
+
 /// One reading or shot: Hz, V, and (if present) d and the point.
 inline void print_reading(std::ostream& out, const nlohmann::json& r, AngleUnit unit) {
   fmt::print(out, "hz: {}\nv:  {}\n", angle_text(r.value("hz", nlohmann::json{}), unit),
@@ -74,6 +102,8 @@ inline void print_reading(std::ostream& out, const nlohmann::json& r, AngleUnit 
   if (r.contains("flags") && !r["flags"].empty()) fmt::print(out, "flags: {}\n", r["flags"].dump());
   if (r.contains("instrument_time_s")) fmt::print(out, "instrument time: {:.2f} s\n", r["instrument_time_s"].get<double>());
   if (r.contains("id")) fmt::print(out, "journal id: {}\n", r["id"].dump());
+  print_integrity(out, r);
+  if (r.contains("advice") && r["advice"].is_string()) fmt::print(out, "advice: {}\n", r["advice"].get<std::string>());
 }
 
 /// A scan's points as a table.

@@ -84,6 +84,7 @@ void print_pose(std::ostream& out, const json& pose, const json& uncertainty) {
 }
 
 void print_registration(std::ostream& out, const json& r) {
+  print_integrity(out, r);
   if (!r.contains("pose")) return;
   print_pose(out, r["pose"], r.value("uncertainty", json{}));
   if (r.contains("rms_m")) {
