@@ -246,6 +246,49 @@ TEST_CASE("a journal far larger than the output queue is exported page by page o
   std::filesystem::remove_all(dir, ignored);
 }
 
+TEST_CASE("journal.list and journal.export flag the damaged records the daemon skipped") {
+  const auto dir = std::filesystem::temp_directory_path() / ("tachy-damaged-journal-" + std::to_string(std::random_device{}()));
+  std::filesystem::create_directories(dir);
+  std::string text;
+  for (std::uint64_t id = 1; id <= 20; ++id) {
+    core::JournalRecord r;
+    r.id = id;
+    r.time_utc = "2026-12-12T15:01:28.123Z";
+    r.station = "station";
+    r.distance_m = 4.0 + static_cast<double>(id);
+    text += core::to_json_line(r);
+  }
+  const auto at = text.find("\"id\":5,");
+  REQUIRE(at != std::string::npos);
+  text.replace(at, 7, "\"id\":50005,");
+  {
+    std::ofstream out(dir / "station.jsonl", std::ios::binary);
+    out << text;
+  }
+  app::DaemonOptions options;
+  options.journal_dir = dir.string();
+  {
+    DaemonFixture daemon(options);
+    auto client = daemon.connect();
+    const auto listed = expect_ok(client->call("journal.list"));
+    CHECK(listed["records"].size() == 19);
+    REQUIRE(listed["damaged"].size() == 1);
+    CHECK(listed["damaged"][0]["issue"] == "damaged");
+    CHECK(listed["damaged"][0]["line"] == 5);
+    CHECK(listed["damaged"][0]["byte_offset"].get<std::size_t>() == text.rfind('\n', at) + 1);
+    CHECK(listed["damaged_not_listed"] == 0);
+    const auto exported = expect_ok(client->call("journal.export", {{"format", "csv"}}));
+    CHECK(exported["records"] == 19);
+    CHECK(exported["damaged"] == listed["damaged"]);
+    // New measurements continue after id 20, not after the damaged 50005.
+    expect_ok(client->call("control.acquire"));
+    measure_n(*client, 1);
+    CHECK(expect_ok(client->call("journal.list", {{"offset", 19}}))["records"][0]["id"] == 21);
+  }
+  std::error_code ignored;
+  std::filesystem::remove_all(dir, ignored);
+}
+
 TEST_CASE("every method system.methods lists is in PROTOCOL.md's method table with its control and immediacy") {
   DaemonFixture daemon;
   auto client = daemon.connect();

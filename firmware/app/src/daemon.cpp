@@ -185,6 +185,15 @@ std::variant<std::unique_ptr<Daemon>, std::string> Daemon::create(asio::io_conte
     log_warning("journal {}: line {}: {}", daemon->journal_->path().string(), diagnostic.line_number,
                 diagnostic.message);
   }
+  if (daemon->journal_->open_diagnostics_dropped() > 0) {
+    log_warning("journal {}: {} more problems not listed", daemon->journal_->path().string(),
+                daemon->journal_->open_diagnostics_dropped());
+  }
+  if (daemon->journal_->last_id() >= core::kMaxJournalRecordId) {
+    log_warning("journal {}: every record id up to 2^53 - 1 is used: no measurement can be journalled; start a new "
+                "journal (--station-name or --journal)",
+                daemon->journal_->path().string());
+  }
   controller_config.station = options.station_name;
 
   daemon->events_ = std::make_unique<EventBus>();

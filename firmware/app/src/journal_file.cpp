@@ -159,7 +159,8 @@ JournalResult<JournalFile> JournalFile::open(const std::filesystem::path& direct
   }
 
   journal.size_bytes_ = scan.valid_prefix_bytes;
-  journal.last_id_ = scan.last_id;
+  // Saturating: ids past kMaxJournalRecordId are refused by append() anyway.
+  journal.last_id_ = scan.last_id + std::min(scan.ids_in_doubt, core::kMaxJournalRecordId);
   journal.record_count_ = scan.record_count;
   journal.records_.assign(std::make_move_iterator(scan.records.begin()), std::make_move_iterator(scan.records.end()));
   journal.open_diagnostics_ = std::move(scan.diagnostics);
@@ -218,6 +219,11 @@ JournalResult<core::JournalRecord> JournalFile::append(core::JournalRecord recor
   if (record.station != station_) {
     return JournalError{fmt::format("record of station \"{}\" cannot go into the journal of station \"{}\"",
                                     record.station, station_)};
+  }
+  if (last_id_ >= core::kMaxJournalRecordId) {
+    return JournalError{fmt::format("journal {} has used every record id up to {} (2^53 - 1): start a new journal "
+                                    "(another station name or journal directory); record not journalled",
+                                    path_.string(), core::kMaxJournalRecordId)};
   }
   record.id = last_id_ + 1;
   if (auto problem = core::check_journal_record(record)) {

@@ -68,6 +68,20 @@ ExportPage export_page(const std::deque<core::JournalRecord>& records, std::uint
   return page;
 }
 
+/// The lines open() skipped (damaged, torn, unreadable, …), so that a client
+/// sees them in every answer and nothing is left out unseen.
+nlohmann::json skipped_lines(const JournalFile& journal) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& d : journal.open_diagnostics()) {
+    out.push_back({{"issue", core::to_string(d.issue)},
+                   {"line", d.line_number},
+                   {"byte_offset", d.byte_offset},
+                   {"bytes", d.byte_count},
+                   {"message", d.message}});
+  }
+  return out;
+}
+
 }  // namespace
 
 void register_journal_methods(MethodTable& methods, Services& services) {
@@ -89,7 +103,9 @@ void register_journal_methods(MethodTable& methods, Services& services) {
                                          {"path", journal.path().string()},
                                          {"total", records.size()},
                                          {"offset", begin},
-                                         {"records", std::move(out)}};
+                                         {"records", std::move(out)},
+                                         {"damaged", skipped_lines(journal)},
+                                         {"damaged_not_listed", journal.open_diagnostics_dropped()}};
               });
   methods.add({"journal.export",
                "the journal as text, paged {format: csv|json, from_id?, limit? ≤ 10000} → {format, data, "
@@ -113,6 +129,8 @@ void register_journal_methods(MethodTable& methods, Services& services) {
                     {"total", records.size()},
                     {"first_id", page.count > 0 ? nlohmann::json(page.first_id) : nlohmann::json(nullptr)},
                     {"next_from_id", page.next_from_id > 0 ? nlohmann::json(page.next_from_id) : nlohmann::json(nullptr)},
+                    {"damaged", skipped_lines(journal)},
+                    {"damaged_not_listed", journal.open_diagnostics_dropped()},
                     {"data", std::move(page.data)}};
               });
 }

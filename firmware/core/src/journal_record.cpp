@@ -11,6 +11,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "tachy/core/crc32c.hpp"
 #include "tachy/geometry/spherical.hpp"
 
 namespace tachy::core {
@@ -157,7 +158,46 @@ class FieldReader {
   std::string error_;
 };
 
-enum class LineKind { record, newer_schema, invalid };
+/// The line's integrity check: `,"crc32c":"` + 8 lowercase hex digits + `"}`.
+constexpr std::string_view kCheckKey = ",\"crc32c\":\"";
+constexpr std::size_t kCheckHexDigits = 8;
+constexpr std::size_t kCheckBytes = kCheckKey.size() + kCheckHexDigits + 2;
+
+struct LineCheck {
+  std::size_t covered_bytes = 0;  ///< the check covers line[0, covered_bytes)
+  std::uint32_t crc = 0;
+};
+
+/// The check at the end of a line, when the line ends in a well-formed one.
+std::optional<LineCheck> trailing_check(std::string_view line) {
+  if (line.size() < kCheckBytes + 1 || !line.ends_with("\"}")) return std::nullopt;
+  const std::size_t at = line.size() - kCheckBytes;
+  if (line.substr(at, kCheckKey.size()) != kCheckKey) return std::nullopt;
+  LineCheck check{at, 0};
+  for (const char c : line.substr(at + kCheckKey.size(), kCheckHexDigits)) {
+    std::uint32_t digit = 0;
+    if (is_digit(c)) {
+      digit = static_cast<std::uint32_t>(c - '0');
+    } else if (c >= 'a' && c <= 'f') {
+      digit = static_cast<std::uint32_t>(c - 'a' + 10);
+    } else {
+      return std::nullopt;
+    }
+    check.crc = (check.crc << 4) | digit;
+  }
+  return check;
+}
+
+/// Records a damaged line may hold: a lost `\n` glues two lines into one.
+std::uint64_t record_slots(std::string_view line) {
+  std::uint64_t slots = 0;
+  for (std::size_t at = line.find("{\"schema\""); at != std::string_view::npos; at = line.find("{\"schema\"", at + 1)) {
+    ++slots;
+  }
+  return std::max<std::uint64_t>(slots, 1);
+}
+
+enum class LineKind { record, newer_schema, invalid, damaged };
 
 struct ParsedLine {
   LineKind kind = LineKind::invalid;
@@ -175,6 +215,16 @@ ParsedLine invalid(std::string error) {
 
 ParsedLine parse_line(std::string_view line) {
   if (line.empty()) return invalid("empty line");
+  const std::optional<LineCheck> check = trailing_check(line);
+  if (check) {
+    const std::uint32_t actual = crc32c(line.substr(0, check->covered_bytes));
+    if (actual != check->crc) {
+      ParsedLine out = invalid(fmt::format("its crc32c {:08x} does not match its bytes' {:08x}: damaged after it was written",
+                                           check->crc, actual));
+      out.kind = LineKind::damaged;
+      return out;
+    }
+  }
   const Json object = Json::parse(line.begin(), line.end(), nullptr, /*allow_exceptions=*/false);
   if (object.is_discarded()) return invalid("not valid JSON");
   if (!object.is_object()) return invalid("not a JSON object");
@@ -188,7 +238,13 @@ ParsedLine parse_line(std::string_view line) {
     if (id != object.end() && id->is_number_unsigned()) out.id = id->get<std::uint64_t>();
     return out;
   }
-  if (out.schema != kJournalSchemaVersion) return invalid(fmt::format("schema {} does not exist", out.schema));
+  if (out.schema != kJournalSchemaVersion && out.schema != 1) {
+    return invalid(fmt::format("schema {} does not exist", out.schema));
+  }
+  // Schema 1 predates the check; from schema 2 on a line without it is damaged.
+  if (!check && (out.schema == kJournalSchemaVersion || object.contains("crc32c"))) {
+    return invalid("no well-formed \"crc32c\" (8 lowercase hex digits) ends the line");
+  }
 
   FieldReader read(object);
   JournalRecord& r = out.record;
@@ -246,6 +302,7 @@ bool is_valid_station_name(std::string_view name) {
 
 std::optional<std::string> check_journal_record(const JournalRecord& r) {
   if (r.id == 0) return std::string("record id must be at least 1");
+  if (r.id > kMaxJournalRecordId) return fmt::format("record id {} exceeds the largest id 2^53 - 1", r.id);
   if (!is_valid_station_name(r.station)) {
     return fmt::format("station name \"{}\" is not 1 to 64 characters of [A-Za-z0-9_.-]", r.station);
   }
@@ -303,8 +360,14 @@ std::string to_json_line(const JournalRecord& record) {
   // Replace invalid UTF-8 instead of throwing: a journal write must not fail
   // on an instrument's odd code name. Numbers are written in nlohmann's
   // shortest round-trip form.
-  std::string line = journal_record_json(record).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-  line.push_back('\n');
+  return checked_line(journal_record_json(record).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+}
+
+std::string checked_line(std::string line) {
+  if (!line.empty() && line.back() == '}') line.pop_back();  // the check goes inside the object, as its last key
+  const std::uint32_t crc = crc32c(line);
+  line += kCheckKey;
+  fmt::format_to(std::back_inserter(line), "{:08x}\"}}\n", crc);
   return line;
 }
 
@@ -314,6 +377,7 @@ std::string_view to_string(JournalIssue issue) {
     case JournalIssue::bad_line: return "bad_line";
     case JournalIssue::unknown_schema: return "unknown_schema";
     case JournalIssue::id_not_increasing: return "id_not_increasing";
+    case JournalIssue::damaged: return "damaged";
   }
   return "bad_line";
 }
@@ -362,38 +426,54 @@ void JournalScanner::flush_pending_as_bad_lines() {
   scan_.diagnostics_dropped += pending_bad_count_ - pending_bad_.size();
   pending_bad_.clear();
   pending_bad_count_ = 0;
+  scan_.ids_in_doubt += std::exchange(pending_ids_in_doubt_, 0);
+}
+
+void JournalScanner::trust_id(std::uint64_t id) {
+  if (id <= scan_.last_id) return;
+  scan_.last_id = id;
+  scan_.ids_in_doubt = 0;  // the ids of damaged lines before it are below it
 }
 
 void JournalScanner::on_line(std::string_view line, bool overlong) {
   ParsedLine parsed = overlong ? invalid(fmt::format("line longer than {} bytes", kMaxJournalLineBytes))
                                : parse_line(line);
+  const std::size_t line_bytes = scan_.total_bytes - line_start_;  // with its '\n'
   if (parsed.kind == LineKind::invalid) {
     if (pending_bad_count_ == 0) first_pending_reason_ = parsed.error;
     if (pending_bad_.size() < kMaxJournalDiagnostics) {
-      pending_bad_.push_back({JournalIssue::bad_line, line_number_, line_start_,
+      pending_bad_.push_back({JournalIssue::bad_line, line_number_, line_start_, line_bytes,
                               fmt::format("line {} (byte {}) skipped: {}", line_number_, line_start_, parsed.error)});
     }
     ++pending_bad_count_;
+    pending_ids_in_doubt_ += overlong ? 1 : record_slots(line);
     return;
   }
-  // A complete, readable line: whatever invalid lines came before it are in
-  // the middle of the journal, not its torn end.
+  // A complete line written whole: whatever invalid lines came before it are
+  // in the middle of the journal, not its torn end.
   flush_pending_as_bad_lines();
   scan_.valid_prefix_bytes = scan_.total_bytes;
+  if (parsed.kind == LineKind::damaged) {
+    scan_.ids_in_doubt += record_slots(line);
+    add_diagnostic({JournalIssue::damaged, line_number_, line_start_, line_bytes,
+                    fmt::format("line {} (byte {}, {} bytes) is a damaged record: {}; skipped, kept in the file",
+                                line_number_, line_start_, line_bytes, parsed.error)});
+    return;
+  }
   if (parsed.kind == LineKind::newer_schema) {
-    if (parsed.id) scan_.last_id = std::max(scan_.last_id, *parsed.id);
-    add_diagnostic({JournalIssue::unknown_schema, line_number_, line_start_,
+    if (parsed.id) trust_id(*parsed.id);
+    add_diagnostic({JournalIssue::unknown_schema, line_number_, line_start_, line_bytes,
                     fmt::format("line {} (byte {}) has schema {}, newer than the supported {}: skipped, kept in the file",
                                 line_number_, line_start_, parsed.schema, kJournalSchemaVersion)});
     return;
   }
   if (parsed.record.id <= scan_.last_id) {
-    add_diagnostic({JournalIssue::id_not_increasing, line_number_, line_start_,
+    add_diagnostic({JournalIssue::id_not_increasing, line_number_, line_start_, line_bytes,
                     fmt::format("line {} (byte {}) has record id {} after id {}: skipped, kept in the file",
                                 line_number_, line_start_, parsed.record.id, scan_.last_id)});
     return;
   }
-  scan_.last_id = parsed.record.id;
+  trust_id(parsed.record.id);
   ++scan_.record_count;
   if (max_records_kept_ == 0) return;
   if (records_.size() == max_records_kept_) records_.pop_front();
@@ -406,7 +486,12 @@ JournalScan JournalScanner::finish() {
     const std::size_t first_line = pending_bad_count_ == 0 ? line_number_ : pending_bad_.front().line_number;
     const std::size_t tail_lines = pending_bad_count_ + (unterminated_bytes > 0 ? 1 : 0);
     const std::string first_problem = pending_bad_count_ == 0 ? std::string("no trailing newline") : first_pending_reason_;
+    // Every line of the tail may have held a record: a damaged one, or one
+    // whose `\n` was damaged. A torn write's id (never acknowledged) is
+    // skipped too: a gap in the ids is harmless, a reused id is not.
+    scan_.ids_in_doubt += std::exchange(pending_ids_in_doubt_, 0) + (unterminated_bytes > 0 ? 1 : 0);
     add_diagnostic({JournalIssue::torn_tail, first_line, scan_.valid_prefix_bytes,
+                    scan_.total_bytes - scan_.valid_prefix_bytes,
                     fmt::format("torn tail: {} bytes in {} line(s) from line {} (byte {}) after the last valid "
                                 "record skipped ({}{})",
                                 scan_.total_bytes - scan_.valid_prefix_bytes, tail_lines, first_line,

@@ -183,9 +183,10 @@ TEST_CASE("a journal truncated mid line by a crash keeps every complete record")
     // The torn bytes were saved before they were cut off.
     CHECK(read_all(fs::path(path).concat(".torn")) == full.substr(prefix, cut - prefix) + "\n");
 
-    // The next record starts on a fresh line and the file parses cleanly.
+    // The next record starts on a fresh line and the file parses cleanly;
+    // the torn line's id is skipped, never reused.
     const JournalRecord next = appended(journal, reading(rng));
-    CHECK(next.id == complete + 1);
+    CHECK(next.id == complete + 2);
     const auto scan = core::parse_journal(read_all(path));
     CHECK(scan.diagnostics.empty());
     REQUIRE(scan.records.size() == complete + 1);
@@ -205,7 +206,7 @@ TEST_CASE("damage in the middle is reported and left in place") {
   }
   {
     std::ofstream out(path, std::ios::binary | std::ios::app);
-    out << "#garbage#\n{\"schema\":2,\"id\":7,\"new\":1}\n";
+    out << "#garbage#\n{\"schema\":3,\"id\":7,\"new\":1}\n";
   }
   const auto size_before = fs::file_size(path);
   JournalFile journal = open_ok(tmp.path(), "mid");
@@ -283,4 +284,53 @@ TEST_CASE("a second writer on the same journal is refused") {
   std::mt19937_64 rng(5);
   CHECK(appended(moved, reading(rng)).id == 1);
   CHECK(open_error(tmp.path(), "S1").find("in use") != std::string::npos);
+}
+
+TEST_CASE("a damaged record is reported on open, stays in the file and its id is not reused") {
+  TempDir tmp;
+  std::mt19937_64 rng(5);
+  fs::path path;
+  std::vector<JournalRecord> written;
+  {
+    JournalFile journal = open_ok(tmp.path(), "dmg");
+    path = journal.path();
+    for (int i = 0; i < 20; ++i) written.push_back(appended(journal, reading(rng)));
+  }
+  std::string bytes = read_all(path);
+  const auto at = bytes.find("\"id\":5,");
+  REQUIRE(at != std::string::npos);
+  bytes.replace(at, 7, "\"id\":50005,");
+  const auto last = bytes.rfind("\"hz_rad\":");
+  bytes[last + 10] = bytes[last + 10] == '1' ? '2' : '1';  // a changed digit in the last record
+  write_all(path, bytes);
+
+  JournalFile journal = open_ok(tmp.path(), "dmg");
+  REQUIRE(journal.open_diagnostics().size() == 2);
+  CHECK(journal.open_diagnostics()[0].issue == core::JournalIssue::damaged);
+  CHECK(journal.open_diagnostics()[0].line_number == 5);
+  CHECK(journal.open_diagnostics()[1].issue == core::JournalIssue::damaged);
+  CHECK(journal.open_diagnostics()[1].line_number == 20);
+  CHECK(journal.truncated_bytes() == 0);
+  CHECK(fs::file_size(path) == bytes.size());  // the damaged lines stay for inspection
+  REQUIRE(journal.records().size() == 18);
+  CHECK(journal.records()[4].id == 6);
+  CHECK(journal.records().back().id == 19);
+  CHECK(appended(journal, reading(rng)).id == 21);  // not 50006, and not a second 20
+}
+
+TEST_CASE("a journal that used every id refuses records with the reason") {
+  TempDir tmp;
+  std::mt19937_64 rng(6);
+  JournalRecord last = reading(rng);
+  last.id = core::kMaxJournalRecordId;
+  last.station = "full";
+  write_all(tmp.path() / "full.jsonl", core::to_json_line(last));
+  JournalFile journal = open_ok(tmp.path(), "full");
+  CHECK(journal.open_diagnostics().empty());
+  CHECK(journal.last_id() == core::kMaxJournalRecordId);
+  auto result = journal.append(reading(rng));
+  const auto* error = std::get_if<app::JournalError>(&result);
+  REQUIRE(error != nullptr);
+  CHECK(error->message.find("every record id") != std::string::npos);
+  CHECK(fs::file_size(journal.path()) == core::to_json_line(last).size());
 }

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "tachy/core/crc32c.hpp"
 #include "tachy/core/journal_export.hpp"
 #include "tachy/geometry/spherical.hpp"
 
@@ -117,7 +118,7 @@ TEST_CASE("records round trip exactly through lines with and without optional fi
     written.push_back(random_record(rng, id, id % 2 == 0));
     REQUIRE_FALSE(core::check_journal_record(written.back()).has_value());
     const std::string line = core::to_json_line(written.back());
-    CHECK(line.rfind("{\"schema\":1,", 0) == 0);
+    CHECK(line.rfind("{\"schema\":2,", 0) == 0);
     CHECK(line.back() == '\n');
     CHECK(line.find('\n') == line.size() - 1);  // exactly one line
     text += line;
@@ -206,15 +207,15 @@ TEST_CASE("feeding in random chunks equals parsing the whole text") {
   for (std::uint64_t id = 1; id <= 20; ++id) {
     text += core::to_json_line(random_record(rng, id, id % 3 == 0));
     if (id == 7) text += "not json at all\n";
-    if (id == 12) text += "{\"schema\":2,\"id\":13,\"future\":true}\n";
+    if (id == 12) text += "{\"schema\":3,\"id\":13,\"future\":true}\n";
   }
-  text += "{\"schema\":1,\"id\":21,\"time";  // torn tail
+  text += "{\"schema\":2,\"id\":21,\"time";  // torn tail
   const auto whole = core::parse_journal(text);
   CHECK(whole.records.size() == 19);  // id 13 is taken by the newer-schema line
   CHECK(count_issue(whole, JournalIssue::bad_line) == 1);
   CHECK(count_issue(whole, JournalIssue::unknown_schema) == 1);
   CHECK(count_issue(whole, JournalIssue::torn_tail) == 1);
-  CHECK(count_issue(whole, JournalIssue::id_not_increasing) == 1);  // the schema-1 record 13
+  CHECK(count_issue(whole, JournalIssue::id_not_increasing) == 1);  // the schema-2 record 13
   for (int trial = 0; trial < 50; ++trial) {
     std::uniform_int_distribution<std::size_t> chunk(1, trial < 25 ? 8 : 400);
     core::JournalScanner scanner;
@@ -265,12 +266,12 @@ TEST_CASE("invalid lines name the field at fault") {
   auto with = [&](const char* key, nlohmann::ordered_json value) {
     auto object = core::journal_record_json(good);
     object[key] = std::move(value);
-    return object.dump() + "\n";
+    return core::checked_line(object.dump());
   };
   auto without = [&](const char* key) {
     auto object = core::journal_record_json(good);
     object.erase(key);
-    return object.dump() + "\n";
+    return core::checked_line(object.dump());
   };
   const std::vector<std::pair<std::string, std::string>> cases{
       {with("hz_rad", "0.5"), "hz_rad"},
@@ -281,7 +282,7 @@ TEST_CASE("invalid lines name the field at fault") {
       {with("time_utc", "yesterday"), "time_utc"},
       {with("station", "a/b"), "station"},
       {with("distance_m", -1.0), "distance_m"},
-      {"{\"schema\":1,\"id\":1,\"distance_m\":1e400}\n", "not valid JSON"},  // overflows a double
+      {core::checked_line("{\"schema\":2,\"id\":1,\"distance_m\":1e400}"), "not valid JSON"},  // overflows a double
       {with("xyz_instrument", {{"x", 1.0}, {"y", 2.0}}), "xyz_instrument"},
       {with("instrument_code", {{"value", "x"}, {"name", "y"}}), "instrument_code"},
       {with("quality_flags", {1, 2}), "quality_flags"},
@@ -302,13 +303,13 @@ TEST_CASE("invalid lines name the field at fault") {
 TEST_CASE("newer schema lines are reported but kept and their ids are not reused") {
   std::mt19937_64 rng(11);
   const std::string l1 = core::to_json_line(random_record(rng, 1, false));
-  const std::string future = "{\"schema\":2,\"id\":5,\"something\":\"new\"}\n";
+  const std::string future = "{\"schema\":3,\"id\":5,\"something\":\"new\"}\n";
   const auto scan = core::parse_journal(l1 + future);
   CHECK(scan.records.size() == 1);
   REQUIRE(scan.diagnostics.size() == 1);
   CHECK(scan.diagnostics[0].issue == JournalIssue::unknown_schema);
   CHECK(scan.diagnostics[0].line_number == 2);
-  CHECK(scan.diagnostics[0].message.find("schema 2") != std::string::npos);
+  CHECK(scan.diagnostics[0].message.find("schema 3") != std::string::npos);
   CHECK(scan.valid_prefix_bytes == l1.size() + future.size());  // never truncated
   CHECK(scan.last_id == 5);
 }
@@ -460,13 +461,127 @@ TEST_CASE("the JSON export is an array of the record objects") {
   REQUIRE(parsed.size() == records.size());
   for (std::size_t i = 0; i < records.size(); ++i) {
     CHECK(parsed[i] == nlohmann::json::parse(core::journal_record_json(records[i]).dump()));
-    CHECK(parsed[i]["schema"] == 1);
+    CHECK(parsed[i]["schema"] == 2);
     CHECK(parsed[i]["id"] == records[i].id);
     CHECK(parsed[i]["hz_rad"].get<double>() == records[i].hz_rad);
     // Each element is a journal line's object: it parses back as a record.
-    const auto back = core::parse_journal(parsed[i].dump() + "\n");
+    const auto back = core::parse_journal(core::checked_line(parsed[i].dump()));
     REQUIRE(back.records.size() == 1);
     check_same(back.records[0], records[i]);
   }
   CHECK(core::export_json(std::vector<JournalRecord>{}) == "[]");
+}
+
+TEST_CASE("crc32c is the Castagnoli CRC") {
+  CHECK(core::crc32c("123456789") == 0xE3069283u);  // RFC 3720 B.4 check value
+  CHECK(core::crc32c("") == 0u);
+  CHECK(core::crc32c(std::string(32, '\0')) == 0x8A9136AAu);  // RFC 3720 B.4: 32 bytes of zeros
+}
+
+TEST_CASE("every single damaged byte of a journal is reported, none changes a record silently") {
+  std::mt19937_64 rng(41);
+  std::vector<JournalRecord> written;
+  std::string text;
+  std::vector<std::size_t> line_start;
+  for (std::uint64_t id = 1; id <= 6; ++id) {
+    written.push_back(random_record(rng, id, id % 2 == 0));
+    line_start.push_back(text.size());
+    text += core::to_json_line(written.back());
+  }
+  line_start.push_back(text.size());
+  std::uniform_int_distribution<int> byte(0, 255);
+  std::size_t damaged_reports = 0;
+  for (std::size_t at = 0; at < text.size(); ++at) {
+    for (const int change : {0x01, 0x20, byte(rng)}) {
+      std::string damaged = text;
+      damaged[at] = static_cast<char>(damaged[at] ^ (change == 0 ? 0x40 : change));
+      CAPTURE(at);
+      CAPTURE(damaged);
+      const auto scan = core::parse_journal(damaged);
+      const std::size_t hit = static_cast<std::size_t>(
+          std::upper_bound(line_start.begin(), line_start.end(), at) - line_start.begin() - 1);
+      // The records that are read back are exactly the undamaged ones.
+      for (const auto& record : scan.records) {
+        REQUIRE(record.id >= 1);
+        REQUIRE(record.id <= written.size());
+        CHECK(record.id != hit + 1);
+        check_same(record, written[record.id - 1]);
+      }
+      CHECK(scan.records.size() >= written.size() - 2);  // a lost '\n' glues two lines
+      // The damaged byte lies in a reported range.
+      bool reported = false;
+      for (const auto& d : scan.diagnostics) {
+        reported = reported || (at >= d.byte_offset && at < d.byte_offset + d.byte_count);
+        damaged_reports += d.issue == JournalIssue::damaged ? 1 : 0;
+      }
+      CHECK(reported);
+      // No id is handed out twice: a writer continues past the damaged one.
+      CHECK(scan.last_id + scan.ids_in_doubt >= written.size());
+    }
+  }
+  CHECK(damaged_reports > text.size());  // most damage is caught by the check itself
+}
+
+TEST_CASE("a changed id digit is a damaged record, not a reason to drop the records after it") {
+  std::mt19937_64 rng(43);
+  std::string text;
+  for (std::uint64_t id = 1; id <= 20; ++id) text += core::to_json_line(random_record(rng, id, false));
+  const auto at = text.find("\"id\":5,");
+  REQUIRE(at != std::string::npos);
+  text.replace(at, 7, "\"id\":50005,");
+  const auto scan = core::parse_journal(text);
+  CHECK(scan.records.size() == 19);
+  REQUIRE(scan.diagnostics.size() == 1);
+  CHECK(scan.diagnostics[0].issue == JournalIssue::damaged);
+  CHECK(scan.diagnostics[0].line_number == 5);
+  CHECK(scan.diagnostics[0].message.find("crc32c") != std::string::npos);
+  CHECK(scan.last_id == 20);
+  CHECK(scan.ids_in_doubt == 0);
+  CHECK(scan.valid_prefix_bytes == text.size());  // kept in the file
+}
+
+TEST_CASE("a damaged last record is kept in the file and its id is not reused") {
+  std::mt19937_64 rng(47);
+  std::string text;
+  for (std::uint64_t id = 1; id <= 3; ++id) text += core::to_json_line(random_record(rng, id, true));
+  text[text.size() - 40] ^= 0x04;
+  const auto scan = core::parse_journal(text);
+  CHECK(scan.records.size() == 2);
+  REQUIRE(scan.diagnostics.size() == 1);
+  CHECK(scan.diagnostics[0].issue == JournalIssue::damaged);
+  CHECK(scan.diagnostics[0].line_number == 3);
+  CHECK(scan.valid_prefix_bytes == text.size());
+  CHECK(scan.last_id == 2);
+  CHECK(scan.ids_in_doubt == 1);
+}
+
+TEST_CASE("ids beyond 2^53 - 1 are refused on writing and reading") {
+  std::mt19937_64 rng(53);
+  JournalRecord record = random_record(rng, core::kMaxJournalRecordId, false);
+  CHECK_FALSE(core::check_journal_record(record).has_value());
+  record.id = std::numeric_limits<std::uint64_t>::max();
+  CHECK(core::check_journal_record(record).value_or("").find("2^53") != std::string::npos);
+  // A line with a valid check but an impossible id is refused with the reason.
+  const std::string line = core::checked_line(core::journal_record_json(record).dump());
+  const auto scan = core::parse_journal(line + core::to_json_line(random_record(rng, 1, false)));
+  CHECK(scan.records.size() == 1);
+  REQUIRE(scan.diagnostics.size() == 1);
+  CHECK(scan.diagnostics[0].message.find("2^53") != std::string::npos);
+  CHECK(scan.last_id == 1);
+}
+
+TEST_CASE("schema-1 lines written before the check are still read, a check is always verified") {
+  std::mt19937_64 rng(59);
+  auto object = core::journal_record_json(random_record(rng, 1, true));
+  object["schema"] = 1;
+  const std::string legacy = object.dump() + "\n";
+  const auto scan = core::parse_journal(legacy);
+  CHECK(scan.records.size() == 1);
+  CHECK(scan.diagnostics.empty());
+  // The current schema without its check is damage.
+  const auto current = core::parse_journal(core::journal_record_json(random_record(rng, 1, false)).dump() + "\n" +
+                                           core::to_json_line(random_record(rng, 2, false)));
+  CHECK(current.records.size() == 1);
+  REQUIRE(current.diagnostics.size() == 1);
+  CHECK(current.diagnostics[0].message.find("crc32c") != std::string::npos);
 }

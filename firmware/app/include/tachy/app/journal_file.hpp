@@ -17,7 +17,11 @@
 //    starts on a fresh line. Nothing else in the file is ever rewritten.
 //  - One writer: open() takes an exclusive flock, a second open of the same
 //    journal (another tachyd) fails with a clear error.
-//  - Record ids continue after the highest id in the file.
+//  - Record ids continue after the highest trusted id in the file and the ids
+//    in doubt of damaged lines after it (core::JournalScan::ids_in_doubt), so
+//    no id is handed out twice; past core::kMaxJournalRecordId appends fail.
+//  - Damaged records (a failed crc32c) stay in the file; open_diagnostics()
+//    names each one for the daemon's log and journal.list / journal.export.
 //  - Memory is bounded: the file is the truth; records() keeps only the newest
 //    kMaxRecordsInMemory records (for journal.list / journal.export), and
 //    record_count() counts all of them.
@@ -71,7 +75,7 @@ class JournalFile {
   const std::deque<core::JournalRecord>& records() const { return records_; }
   /// All valid records in the file.
   std::size_t record_count() const { return record_count_; }
-  /// Id of the last record, 0 for an empty journal.
+  /// Id of the last record (or the last id in doubt), 0 for an empty journal.
   std::uint64_t last_id() const { return last_id_; }
   const std::filesystem::path& path() const { return path_; }
   const std::string& station() const { return station_; }
