@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -47,6 +48,26 @@ namespace {
 
 enum class Bound { finite, non_negative, positive, unit_interval };
 
+/// Physical ranges of the quantities that feed timing and noise: wide enough
+/// for any real instrument, narrow enough that no derived figure (a deadline
+/// in milliseconds, a noise draw, a slew time) can overflow.
+struct Range {
+  double lo;
+  double hi;
+};
+/// An hour: no total station operation takes minutes (a shot is ≤ 10 s).
+constexpr Range kDurationS{0.0, 3600.0};
+/// From 0.06°/s (half a turn in 52 min) to 100 rad/s (a real servo: ~3 rad/s).
+constexpr Range kAxisSpeedRadS{1e-3, 100.0};
+constexpr Range kAxisAccelerationRadS2{1e-3, 1e4};
+/// Angle noise σ up to a quarter turn, EDM σ up to 1 km + 100 %, a mode's
+/// factor up to 1000, ranges up to 1000 km (reflectorless EDMs reach 2 km).
+constexpr Range kAngleSigmaRad{0.0, geometry::kPi / 2};
+constexpr Range kEdmU1M{0.0, 1000.0};
+constexpr Range kEdmU2Ppm{0.0, 1e6};
+constexpr Range kNoiseFactor{0.0, 1000.0};
+constexpr Range kRangeM{0.0, 1e6};
+
 // Reads one JSON object, remembering which keys it consumed so that finish()
 // can reject the rest: a misspelt field must never be silently ignored.
 class FieldReader {
@@ -82,17 +103,27 @@ class FieldReader {
     out = x;
   }
 
+  void number(const std::string& key, double& out, Range range) {
+    double x = out;
+    number(key, x, Bound::finite);
+    if (x < range.lo || x > range.hi) {
+      fail(key, fmt::format("must be in [{:g}, {:g}], got {:g}", range.lo, range.hi, x));
+    }
+    out = x;
+  }
+
   // A quantity accepted either in radians (key_rad) or in arc seconds (key_arcsec).
-  void angle(const std::string& stem, double& out_rad, Bound bound) {
+  void angle(const std::string& stem, double& out_rad, Range range_rad) {
     const bool has_rad = object_.contains(stem + "_rad");
     const bool has_arcsec = object_.contains(stem + "_arcsec");
     if (has_rad && has_arcsec) fail(stem + "_rad", "give either " + stem + "_rad or " + stem + "_arcsec, not both");
     if (has_arcsec) {
       double arcsec = 0.0;
-      number(stem + "_arcsec", arcsec, bound);
+      number(stem + "_arcsec", arcsec,
+             Range{geometry::arcsec_from_rad(range_rad.lo), geometry::arcsec_from_rad(range_rad.hi)});
       out_rad = geometry::rad_from_arcsec(arcsec);
     } else {
-      number(stem + "_rad", out_rad, bound);
+      number(stem + "_rad", out_rad, range_rad);
     }
   }
 
@@ -156,8 +187,8 @@ class FieldReader {
 };
 
 void read_angles(FieldReader r, AngleNoiseSpec& out) {
-  r.angle("sensor_sigma", out.sensor_sigma_rad, Bound::non_negative);
-  r.angle("actuator_sigma", out.actuator_sigma_rad, Bound::non_negative);
+  r.angle("sensor_sigma", out.sensor_sigma_rad, kAngleSigmaRad);
+  r.angle("actuator_sigma", out.actuator_sigma_rad, kAngleSigmaRad);
   r.finish();
 }
 
@@ -174,17 +205,17 @@ void read_beam(FieldReader r, BeamSpec& out) {
 }
 
 void read_mode(FieldReader r, EdmModeSpec& out) {
-  r.number("time_s", out.time_s, Bound::non_negative);
-  r.number("noise_factor", out.noise_factor, Bound::non_negative);
+  r.number("time_s", out.time_s, kDurationS);
+  r.number("noise_factor", out.noise_factor, kNoiseFactor);
   r.integer("shots", out.shots, 1, 100);
   r.finish();
 }
 
 void read_edm(FieldReader r, EdmSpec& out) {
-  r.number("u1_m", out.u1_m, Bound::non_negative);
-  r.number("u2_ppm", out.u2_ppm, Bound::non_negative);
-  r.number("min_range_m", out.min_range_m, Bound::non_negative);
-  r.number("max_range_m", out.max_range_m, Bound::positive);
+  r.number("u1_m", out.u1_m, kEdmU1M);
+  r.number("u2_ppm", out.u2_ppm, kEdmU2Ppm);
+  r.number("min_range_m", out.min_range_m, kRangeM);
+  r.number("max_range_m", out.max_range_m, kRangeM);
   r.number("min_return_energy", out.min_return_energy, Bound::non_negative);
   r.number("weak_return_energy", out.weak_return_energy, Bound::non_negative);
   if (const json* value = r.get("distance_model")) {
@@ -214,8 +245,8 @@ void read_edm(FieldReader r, EdmSpec& out) {
 }
 
 void read_axis(FieldReader r, hal::AxisLimits& out) {
-  r.number("max_speed_rad_s", out.max_speed_rad_s, Bound::positive);
-  r.number("acceleration_rad_s2", out.acceleration_rad_s2, Bound::positive);
+  r.number("max_speed_rad_s", out.max_speed_rad_s, kAxisSpeedRadS);
+  r.number("acceleration_rad_s2", out.acceleration_rad_s2, kAxisAccelerationRadS2);
   r.finish();
 }
 
@@ -223,14 +254,14 @@ void read_servo(FieldReader r, hal::ServoModel& out) {
   if (auto hz = r.object("hz")) read_axis(*hz, out.hz);
   if (auto v = r.object("v")) read_axis(*v, out.v);
   double settle_s = out.settle_time.count();
-  r.number("settle_s", settle_s, Bound::non_negative);
+  r.number("settle_s", settle_s, kDurationS);
   out.settle_time = std::chrono::duration<double>(settle_s);
   r.finish();
 }
 
 void read_timing(FieldReader r, TimingSpec& out) {
-  r.number("query_s", out.query_s, Bound::non_negative);
-  r.number("laser_s", out.laser_s, Bound::non_negative);
+  r.number("query_s", out.query_s, kDurationS);
+  r.number("laser_s", out.laser_s, kDurationS);
   r.finish();
 }
 
@@ -242,7 +273,7 @@ void read_camera(FieldReader r, CameraSpec& out) {
   r.number("fy_px", out.intrinsics.fy_px, Bound::positive);
   r.number("cx_px", out.intrinsics.cx_px, Bound::finite);
   r.number("cy_px", out.intrinsics.cy_px, Bound::finite);
-  r.number("capture_time_s", out.capture_time_s, Bound::non_negative);
+  r.number("capture_time_s", out.capture_time_s, kDurationS);
   r.number("ambient", out.ambient, Bound::unit_interval);
   r.finish();
 }
@@ -436,10 +467,53 @@ InstrumentProfile profile_from_json(const json& document) {
   return p;
 }
 
+namespace {
+
+/// A JSON parser callback that refuses an object naming a key twice (JSON
+/// parsers keep one of them silently: a profile must never be half-read).
+class DuplicateKeyCheck {
+ public:
+  bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start: objects_.emplace_back(); break;
+      case json::parse_event_t::object_end:
+        if (!objects_.empty()) objects_.pop_back();
+        break;
+      case json::parse_event_t::key: {
+        if (objects_.empty()) break;
+        Object& object = objects_.back();
+        object.current = parsed.get<std::string>();
+        if (!object.keys.insert(object.current).second) {
+          throw ProfileError("profile field '" + path() + "': given twice (each field once)");
+        }
+        break;
+      }
+      default: break;
+    }
+    return true;
+  }
+
+ private:
+  struct Object {
+    std::set<std::string> keys;
+    std::string current;
+  };
+
+  std::string path() const {
+    std::string out;
+    for (const auto& object : objects_) out += (out.empty() ? "" : ".") + object.current;
+    return out;
+  }
+
+  std::vector<Object> objects_;
+};
+
+}  // namespace
+
 InstrumentProfile profile_from_json_string(std::string_view text) {
   json document;
   try {
-    document = json::parse(text);
+    document = json::parse(text, DuplicateKeyCheck{});
   } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e5555
     throw ProfileError(std::string("profile is not valid JSON: ") + e.what());
   }

@@ -208,6 +208,14 @@ hal::Result<hal::Measurement> SimInstrument::shoot(hal::EdmMode mode, std::uint6
   m.time = angles.time;
   m.instrument_duration = std::chrono::duration<double>(spec.time_s);
   if (ret.energy < edm.weak_return_energy) m.flags |= hal::quality::kWeakSignal;
+  // A real EDM never reports a negative or non-finite distance; a profile's
+  // noise can produce one (a σ far above the distance), and it must fail as
+  // the instrument's error, not later as a record the journal refuses.
+  if (!std::isfinite(m.distance_m) || m.distance_m < 0.0 || !std::isfinite(m.hz_rad) || !std::isfinite(m.v_rad)) {
+    return error(hal::ErrorCode::instrument_fault,
+                 fmt::format("EDM reading unusable: distance {} m (noise σ {:.3g} m on {:.3f} m), angles {}, {} rad",
+                             m.distance_m, u_c, ret.distance_m, m.hz_rad, m.v_rad));
+  }
   return m;
 }
 

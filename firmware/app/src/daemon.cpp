@@ -9,6 +9,7 @@
 
 #include "tachy/app/log.hpp"
 #include "tachy/app/session.hpp"
+#include "tachy/app/sim_deadlines.hpp"
 #include "tachy/geocom/geocom_instrument.hpp"
 #include "tachy/geocom/link_spec.hpp"
 #include "tachy/geometry/angles.hpp"
@@ -54,26 +55,6 @@ std::variant<sim::Scene, std::string> load_scene(const std::string& name_or_file
            error->message;
   }
   return std::get<sim::Scene>(std::move(scene));
-}
-
-/// Deadlines from the instrument's own timing: the longest slew (half a turn
-/// on both axes) or the slowest EDM mode, with a factor of two and a margin
-/// for link latency, so that only an instrument that stopped answering runs
-/// into them.
-OperationDeadlines deadlines_for(const sim::InstrumentProfile& profile) {
-  const auto to_timeout = [](double seconds) {
-    return std::chrono::duration_cast<hal::Timeout>(std::chrono::duration<double>(seconds));
-  };
-  constexpr double kMarginS = 3.0;
-  OperationDeadlines d;
-  d.move = to_timeout(2.0 * hal::slew_time_s(profile.servo, geometry::kPi, geometry::kPi) + kMarginS);
-  double slowest_shot_s = 0.0;
-  for (const auto mode : {hal::EdmMode::standard, hal::EdmMode::fast, hal::EdmMode::tracking, hal::EdmMode::average}) {
-    slowest_shot_s = std::max(slowest_shot_s, profile.edm.mode(mode).time_s);
-  }
-  d.measure = to_timeout(2.0 * slowest_shot_s + kMarginS);
-  d.query = to_timeout(2.0 * std::max(profile.timing.query_s, profile.timing.laser_s) + kMarginS);
-  return d;
 }
 
 /// Deadlines of the GeoCOM driver's operations: a query may use three
@@ -145,7 +126,7 @@ std::optional<std::string> Daemon::create_simulator(asio::io_context& io, const 
       sim_options.station = station;
     }
     config.servo = profile.servo;
-    config.deadlines = deadlines_for(profile);
+    config.deadlines = simulator_deadlines(profile);
     auto simulator = std::make_unique<sim::SimInstrument>(io.get_executor(), shared_scene, std::move(profile),
                                                           sim_options);
     daemon.sim_ = simulator.get();

@@ -153,9 +153,9 @@ TEST_CASE("errors name the offending field") {
   CHECK(contains(error_of(R"({"colour": "red"})"), "'colour': unknown field"));
   CHECK(contains(error_of(R"({"edm": {"beam": {"rays_per_shot": 0}}})"), "'edm.beam.rays_per_shot'"));
   CHECK(contains(error_of(R"({"edm": {"beam": {"rays_per_shot": 2.5}}})"), "must be an integer"));
-  CHECK(contains(error_of(R"({"edm": {"u2_ppm": -1}})"), "'edm.u2_ppm': must be >= 0"));
+  CHECK(contains(error_of(R"({"edm": {"u2_ppm": -1}})"), "'edm.u2_ppm': must be in [0, 1e+06], got -1"));
   CHECK(contains(error_of(R"({"edm": {"u1_m": "2 mm"}})"), "'edm.u1_m': must be a number"));
-  CHECK(contains(error_of(R"({"servo": {"hz": {"max_speed_rad_s": 0}}})"), "'servo.hz.max_speed_rad_s': must be > 0"));
+  CHECK(contains(error_of(R"({"servo": {"hz": {"max_speed_rad_s": 0}}})"), "'servo.hz.max_speed_rad_s': must be in [0.001, 100]"));
   CHECK(contains(error_of(R"({"edm": {"modes": {"fast": {"shots": 1000}}}})"), "'edm.modes.fast.shots'"));
   CHECK(contains(error_of(R"({"edm": {"modes": {"slow": {}}}})"), "'edm.modes.slow': unknown field"));
   CHECK(contains(error_of(R"({"edm": {"min_range_m": 5, "max_range_m": 2}})"), "'edm.min_range_m'"));
@@ -210,4 +210,29 @@ TEST_CASE("profiles load from files and resolve by name or path") {
   std::filesystem::remove(path);
   CHECK_THROWS_AS((void)resolve_profile(path.string()), ProfileError);
   CHECK_THROWS_AS((void)load_profile_file(path.string()), ProfileError);
+}
+
+TEST_CASE("extreme timing and noise values are refused with their range, never overflow later") {
+  CHECK(contains(error_of(R"({"servo": {"settle_s": 1e300}})"), "'servo.settle_s': must be in [0, 3600], got 1e+300"));
+  CHECK(contains(error_of(R"({"servo": {"v": {"max_speed_rad_s": 1e-300}}})"), "'servo.v.max_speed_rad_s': must be in"));
+  CHECK(contains(error_of(R"({"servo": {"hz": {"acceleration_rad_s2": 1e300}}})"), "'servo.hz.acceleration_rad_s2'"));
+  CHECK(contains(error_of(R"({"edm": {"modes": {"average": {"time_s": 1e300}}}})"), "'edm.modes.average.time_s'"));
+  CHECK(contains(error_of(R"({"timing": {"query_s": 4000}})"), "'timing.query_s': must be in [0, 3600]"));
+  CHECK(contains(error_of(R"({"camera": {"capture_time_s": -1}})"), "'camera.capture_time_s'"));
+  CHECK(contains(error_of(R"({"edm": {"u1_m": 1e300}})"), "'edm.u1_m': must be in [0, 1000]"));
+  CHECK(contains(error_of(R"({"edm": {"modes": {"fast": {"noise_factor": 1e300}}}})"), "'edm.modes.fast.noise_factor'"));
+  CHECK(contains(error_of(R"({"edm": {"max_range_m": 1e300}})"), "'edm.max_range_m'"));
+  CHECK(contains(error_of(R"({"angles": {"sensor_sigma_arcsec": 1e300}})"), "'angles.sensor_sigma_arcsec'"));
+  // The ends of each range are accepted.
+  CHECK(error_of(R"({"servo": {"settle_s": 3600, "hz": {"max_speed_rad_s": 0.001, "acceleration_rad_s2": 0.001}}})")
+            .empty());
+}
+
+TEST_CASE("a field given twice is refused, at any depth") {
+  CHECK(contains(error_of(R"({"servo": {"settle_s": 0.3, "settle_s": 0.4}})"), "'servo.settle_s': given twice"));
+  CHECK(contains(error_of(R"({"name": "a", "name": "b"})"), "'name': given twice"));
+  CHECK(contains(error_of(R"({"edm": {"modes": {"fast": {"shots": 1}, "fast": {"shots": 2}}}})"),
+                 "'edm.modes.fast': given twice"));
+  // The same key in sibling objects is fine.
+  CHECK(error_of(R"({"servo": {"hz": {"max_speed_rad_s": 1}, "v": {"max_speed_rad_s": 1}}})").empty());
 }

@@ -455,3 +455,31 @@ TEST_CASE("invalid construction is rejected") {
   CHECK_THROWS_AS(SimInstrument(io.get_executor(), test::wall_scene(1.0), builtin_profile("ideal"), {.time_scale = -1.0}),
                   std::invalid_argument);
 }
+
+TEST_CASE("noise that makes a distance negative or infinite is the instrument's error, not a reading") {
+  // Within the profile's ranges: σ = 1000 m on a wall at 1 m gives negative draws.
+  auto wide = builtin_profile("ms60-like");
+  wide.edm.u1_m = 1000.0;
+  wide.edm.min_range_m = 0.1;
+  // Built in code past every range: the noise overflows to ±inf.
+  auto overflowing = builtin_profile("ms60-like");
+  overflowing.edm.u1_m = 1e308;
+  overflowing.edm.standard.noise_factor = 1e300;
+  for (const auto& profile : {wide, overflowing}) {
+    boost::asio::io_context io;
+    SimInstrument sim(io.get_executor(), test::wall_scene(1.0, 0.8, 200.0), profile, {.seed = 3});
+    int faults = 0;
+    for (int i = 0; i < 40; ++i) {
+      const auto m = measure(io, sim);
+      if (m.ok()) {
+        CHECK(std::isfinite(m->distance_m));
+        CHECK(m->distance_m >= 0.0);
+      } else {
+        CHECK(m.error().code == hal::ErrorCode::instrument_fault);
+        CHECK(m.error().message.find("EDM reading unusable") != std::string::npos);
+        ++faults;
+      }
+    }
+    CHECK(faults > 0);
+  }
+}
