@@ -1,10 +1,16 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tachy/app/daemon_options.hpp"
 
+#include <fmt/format.h>
+
 #include <CLI/CLI.hpp>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <map>
+#include <set>
+#include <string_view>
 
 #include "tachy/app/version.hpp"
 
@@ -50,6 +56,57 @@ std::optional<StationOption> parse_station(const std::string& text) {
   return StationOption{values[0], values[1], values[2], values.size() == 4 ? values[3] : 0.0};
 }
 
+namespace {
+
+std::string trimmed(std::string_view text) {
+  const auto first = text.find_first_not_of(" \t\r");
+  if (first == std::string_view::npos) return {};
+  const auto last = text.find_last_not_of(" \t\r");
+  return std::string(text.substr(first, last - first + 1));
+}
+
+/// The configuration file's own check, before its values count: CLI11 skips
+/// unknown keys and lines it cannot read, so a typo (`time-scal = 1`) would
+/// start tachyd with a default unnoticed. Every line must be blank, a comment
+/// (# or ;) or `name = value` with a long option name of `cli`, a non-empty
+/// value and a name not given before. The error names the file and the line.
+std::optional<std::string> check_config_file(const std::string& path, const CLI::App& cli) {
+  std::set<std::string> known;
+  for (const CLI::Option* option : cli.get_options()) {
+    for (const auto& name : option->get_lnames()) known.insert(name);
+  }
+  known.erase("help");
+  known.erase("version");
+  known.erase("config");
+  std::ifstream in(path);
+  if (!in) return "--config " + path + ": cannot be read";
+  std::map<std::string, std::size_t> seen;  // name → line
+  std::string line;
+  for (std::size_t number = 1; std::getline(in, line); ++number) {
+    const std::string text = trimmed(line);
+    const std::string where = fmt::format("--config {} line {}: ", path, number);
+    if (text.empty() || text.front() == '#' || text.front() == ';') continue;
+    const auto equals = text.find('=');
+    if (equals == std::string::npos) {
+      return where + "expected `name = value` (the long option names without --), got '" + text + "'";
+    }
+    const std::string name = trimmed(std::string_view(text).substr(0, equals));
+    const std::string value = trimmed(std::string_view(text).substr(equals + 1));
+    if (!known.contains(name)) {
+      std::string names;
+      for (const auto& n : known) names += (names.empty() ? "" : ", ") + n;
+      return where + "unknown option '" + name + "' (known: " + names + ")";
+    }
+    if (value.empty() || value == "\"\"" || value == "''") return where + "'" + name + "' has an empty value";
+    if (const auto [it, inserted] = seen.emplace(name, number); !inserted) {
+      return where + fmt::format("'{}' is given twice (first on line {})", name, it->second);
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
 ParseResult parse_daemon_options(const std::vector<std::string>& args) {
   DaemonOptions options;
   CLI::App cli{"tachyd — controller daemon for a robotic total station.\n"
@@ -57,25 +114,36 @@ ParseResult parse_daemon_options(const std::vector<std::string>& args) {
                "tachyd"};
   cli.set_version_flag("--version", std::string{kVersion});
 
+  // An empty value (`--station ''`) is a mistake, never "the default".
+  const CLI::Validator non_empty(
+      [](const std::string& value) { return value.empty() ? std::string("must not be empty") : std::string(); },
+      "TEXT");
   std::string listen = "127.0.0.1:7870";
-  cli.add_option("--listen", listen, "HOST:PORT to accept clients on")->capture_default_str();
+  cli.add_option("--listen", listen, "HOST:PORT to accept clients on")
+      ->check(non_empty)
+      ->capture_default_str();
   const std::map<std::string, HalKind> hal_names{{"sim", HalKind::sim}, {"geocom", HalKind::geocom}};
   cli.add_option("--hal", options.hal, "instrument: sim (simulated) or geocom (Leica serial/TCP)")
       ->transform(CLI::CheckedTransformer(hal_names, CLI::ignore_case))
       ->default_str("sim");
   cli.add_option("--scene", options.scene, "simulated world: a built-in scene name or a mesh file")
+      ->check(non_empty)
       ->capture_default_str();
   cli.add_option("--profile", options.profile, "instrument profile: a built-in name or a JSON file")
+      ->check(non_empty)
       ->capture_default_str();
   cli.add_option("--seed", options.seed, "seed of the simulator's random draws")->capture_default_str();
   cli.add_option("--journal", options.journal_dir, "directory of the measurement journal")
+      ->check(non_empty)
       ->capture_default_str();
   cli.add_option("--station-name", options.station_name,
                  "station name; the journal is <journal>/<name>.jsonl ([A-Za-z0-9_.-], ≤ 64)")
+      ->check(non_empty)
       ->capture_default_str();
   std::string station;
   cli.add_option("--station", station,
-                 "simulator: instrument position x,y,z [m] and heading [rad] in the scene (default: the scene's)");
+                 "simulator: instrument position x,y,z [m] and heading [rad] in the scene (default: the scene's)")
+      ->check(non_empty);
   cli.add_option("--time-scale", options.time_scale,
                  "simulator pacing: 0 = instant (virtual time), 1 = real time, 10 = ten times faster")
       ->check(CLI::Range(0.0, 1000.0))
@@ -85,11 +153,13 @@ ParseResult parse_daemon_options(const std::vector<std::string>& args) {
   // options given on the command line win.
   cli.set_config("--config", "", "configuration file (TOML/INI; keys are the long option names)");
   cli.add_option("--device", options.device,
-                 "--hal geocom: the instrument's serial device (/dev/ttyUSB0) or tcp:HOST:PORT");
+                 "--hal geocom: the instrument's serial device (/dev/ttyUSB0) or tcp:HOST:PORT")
+      ->check(non_empty);
   cli.add_option("--baud", options.baud, "--hal geocom over serial: baud rate (the instrument's setting)")
       ->capture_default_str();
   cli.add_option("--geocom-trace", options.geocom_trace,
-                 "--hal geocom: append every GeoCOM line sent and received, timestamped, to this file");
+                 "--hal geocom: append every GeoCOM line sent and received, timestamped, to this file")
+      ->check(non_empty);
   cli.add_option("--token-file", options.token_file,
                  "file holding the token clients must present with system.auth")
       ->check(CLI::ExistingFile);
@@ -100,6 +170,17 @@ ParseResult parse_daemon_options(const std::vector<std::string>& args) {
   cli.add_option("--max-clients", options.max_clients,
                  "connections served at once (default 64); more are told too_many_clients")
       ->check(CLI::Range(1U, 512U));
+
+  // The configuration file is checked before CLI11 reads it (CLI11's own
+  // messages for a bad value in it do not say where it came from).
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    std::optional<std::string> path;
+    if (args[i] == "--config" && i + 1 < args.size()) path = args[i + 1];
+    if (args[i].starts_with("--config=")) path = args[i].substr(9);
+    if (path && std::filesystem::is_regular_file(*path)) {
+      if (auto problem = check_config_file(*path, cli)) return ParseExit{2, *problem + "\n"};
+    }
+  }
 
   // CLI11 wants argv-style input: program name first, then the arguments in
   // reverse order when given as a vector.

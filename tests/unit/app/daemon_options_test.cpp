@@ -5,6 +5,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
 
 using namespace tachy::app;
 
@@ -115,5 +119,48 @@ TEST_CASE("connection limits: unset keeps the server defaults and bad values are
     const auto refused = parse_daemon_options(args);
     REQUIRE(std::holds_alternative<ParseExit>(refused));
     CHECK(std::get<ParseExit>(refused).exit_code == 2);
+  }
+}
+
+namespace {
+
+/// The exit text of parsing with a configuration file of `text` ("" if it parsed).
+std::string config_error(const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() / ("tachyd-config-" + std::to_string(::getpid()) + ".toml");
+  {
+    std::ofstream out(path);
+    out << text;
+  }
+  const auto parsed = parse_daemon_options(std::vector<std::string>{"--config", path.string()});
+  std::filesystem::remove(path);
+  if (std::holds_alternative<DaemonOptions>(parsed)) return "";
+  CHECK(std::get<ParseExit>(parsed).exit_code == 2);
+  return std::get<ParseExit>(parsed).text;
+}
+
+bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+}  // namespace
+
+TEST_CASE("a configuration file with a typo, a garbage line, an empty value or a duplicate is refused by line") {
+  CHECK(has(config_error("seed = 3\ntime-scal = 1\n"), "line 2: unknown option 'time-scal'"));
+  CHECK(has(config_error("seed = 3\n\nthis is not an option\n"), "line 3: expected `name = value`"));
+  CHECK(has(config_error("scene = \"\"\n"), "line 1: 'scene' has an empty value"));
+  CHECK(has(config_error("station =\n"), "line 1: 'station' has an empty value"));
+  CHECK(has(config_error("seed = 3\n# a comment\nseed = 4\n"), "line 3: 'seed' is given twice (first on line 1)"));
+  CHECK(has(config_error("[daemon]\nseed = 3\n"), "line 1:"));
+  CHECK(has(config_error("help = true\n"), "unknown option 'help'"));
+  // Comments, blank lines and every known name are fine.
+  CHECK(config_error("# tachyd\n; old style comment\n\n  time-scale = 2  \nstation-name = \"north\"\r\n").empty());
+}
+
+TEST_CASE("empty option values on the command line are refused") {
+  for (const char* option : {"--station", "--scene", "--profile", "--journal", "--station-name", "--device",
+                             "--listen", "--geocom-trace"}) {
+    CAPTURE(option);
+    const auto parsed = parse_daemon_options(std::vector<std::string>{option, ""});
+    REQUIRE(std::holds_alternative<ParseExit>(parsed));
+    CHECK(std::get<ParseExit>(parsed).exit_code == 2);
+    CHECK(has(std::get<ParseExit>(parsed).text, "must not be empty"));
   }
 }
