@@ -10,8 +10,10 @@
 #include <boost/asio/use_awaitable.hpp>
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <array>
 #include <filesystem>
+#include <limits>
 #include <system_error>
 
 #include "tachy/app/registration_state.hpp"
@@ -35,6 +37,11 @@ constexpr std::array<std::string_view, 3> kFormats{"obj", "stl", "ply"};
 constexpr std::array<std::string_view, 2> kUpAxes{"z", "y"};
 /// Polygons listed by cad.info unless asked otherwise.
 constexpr std::int64_t kDefaultListedPolygons = 50;
+/// A cad.info page also ends before its polygons pass this share of the
+/// connection's output queue (SessionLimits::max_queued_bytes, 4 MiB by
+/// default: 512 KiB pages), so that no answer nears the queue's limit
+/// (PROTOCOL.md §2.5) however large the model; as journal.export's pages.
+constexpr std::size_t kInfoPageShareOfQueue = 8;
 
 /// The parser's bounds follow the registration's own triangle limit, so an
 /// oversized model is refused while parsing, before the merge allocates.
@@ -92,6 +99,56 @@ nlohmann::json install(RegistrationState& state, Controller& controller, std::sh
   out.erase("polygons_listed");
   out["origin"] = state.cad_origin;
   out["station_cleared"] = had_station;
+  return out;
+}
+
+/// Polygon i as cad.info lists it (ids as register.corner's `faces` take them).
+nlohmann::json polygon_json(const geometry::PolygonSet& set, std::size_t i, bool with_outline) {
+  const auto& polygon = set.polygons[i];
+  const auto point = [](const Eigen::Vector3d& v) { return nlohmann::json{v.x(), v.y(), v.z()}; };
+  nlohmann::json out{{"id", i},
+                     {"normal", point(polygon.plane.normal)},
+                     {"point", point(polygon.plane.point)},
+                     {"area_m2", polygon.area_m2},
+                     {"triangles", polygon.triangles.size()}};
+  if (!with_outline) {
+    out["outline_omitted"] = true;
+    return out;
+  }
+  nlohmann::json loops = nlohmann::json::array();
+  for (const auto& loop : polygon.outline_loops) {
+    nlohmann::json l = nlohmann::json::array();
+    for (const auto& v : loop) l.push_back(point(v));
+    loops.push_back(std::move(l));
+  }
+  out["outline"] = std::move(loops);
+  return out;
+}
+
+/// One page of cad.info's polygon list: up to `count` polygons from `first`,
+/// ending early before `max_bytes` of JSON. A page always holds at least one
+/// polygon when any is left; a polygon whose outline alone passes the page
+/// size is listed without it (`outline_omitted`), so that paging advances.
+nlohmann::json info_page(const core::CadModel& model, std::size_t first, std::size_t count, std::size_t max_bytes) {
+  const auto& set = model.polygons();
+  nlohmann::json out = model.info_json(0);
+  nlohmann::json listed = nlohmann::json::array();
+  std::size_t bytes = 0;
+  std::size_t i = std::min(first, set.polygons.size());
+  for (; i < set.polygons.size() && listed.size() < count; ++i) {
+    nlohmann::json polygon = polygon_json(set, i, true);
+    const std::size_t size = polygon.dump().size() + 1;
+    if (bytes + size > max_bytes) {
+      if (!listed.empty()) break;
+      polygon = polygon_json(set, i, false);
+    }
+    bytes += size;
+    listed.push_back(std::move(polygon));
+  }
+  out["polygons_from"] = std::min(first, set.polygons.size());
+  out["polygons_listed"] = listed.size();
+  out["next_polygon"] = i < set.polygons.size() && count > 0 ? nlohmann::json(i) : nlohmann::json(nullptr);
+  out["polygons"] = std::move(listed);
   return out;
 }
 
@@ -208,17 +265,20 @@ void register_cad_methods(MethodTable& methods, Services& services, std::shared_
       });
 
   methods.add({"cad.info",
-               "the loaded CAD model: counts, bounds, where it came from, and its polygons {polygons?: how many to "
-               "list, default 50}",
+               "the loaded CAD model: counts, bounds, where it came from, and a page of its polygons {polygons?: "
+               "how many to list, default 50; from_polygon?: the first id} -> {..., polygons, next_polygon}",
                false},
-              [state](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+              [state](const nlohmann::json& params, Session& session) -> asio::awaitable<Outcome> {
                 ParamReader p{params};
                 const auto listed = p.optional_integer("polygons", 0, 100'000).value_or(kDefaultListedPolygons);
+                const auto first = p.optional_integer("from_polygon", 0, std::numeric_limits<std::int64_t>::max());
                 if (auto failure = p.finish()) co_return *failure;
                 if (!state->cad) {
                   co_return RpcFailure::app(AppError::not_ready, "no CAD model is loaded: use cad.load or cad.upload");
                 }
-                nlohmann::json out = state->cad->info_json(static_cast<std::size_t>(listed));
+                nlohmann::json out =
+                    info_page(*state->cad, static_cast<std::size_t>(first.value_or(0)), static_cast<std::size_t>(listed),
+                              session.server().config().limits.max_queued_bytes / kInfoPageShareOfQueue);
                 out["origin"] = state->cad_origin;
                 co_return out;
               });
