@@ -114,6 +114,12 @@ if(NOT CMAKE_CROSSCOMPILING)
                    ${tachy_load_rss_limit})
   set_tests_properties("host_tools/tachy_lab: load smoke" PROPERTIES
       PASS_REGULAR_EXPRESSION "load: passed" FAIL_REGULAR_EXPRESSION "load: FAILED" TIMEOUT 120)
+  # instrument.angles answers busy while the scan runs: the run must fail on those answers.
+  add_test(NAME "host_tools/tachy_lab: load fails on error answers"
+           COMMAND tachy-lab load --tachyd $<TARGET_FILE:tachyd> --clients 4 --requests 40 --scan-points 4
+                   --calls angles ${tachy_load_rss_limit})
+  set_tests_properties("host_tools/tachy_lab: load fails on error answers" PROPERTIES
+      PASS_REGULAR_EXPRESSION "load: FAILED" FAIL_REGULAR_EXPRESSION "load: passed" TIMEOUT 120)
 endif()
 
 # The GeoCOM link-fault soak (issue #12 §3), short: a few hundred operations

@@ -1,13 +1,14 @@
 // SPDX-License-Identifier: Apache-2.0
 // tachy-lab load (issue #12 §5): many clients at once against a real tachyd.
 // Starts `tachyd --hal sim` on an ephemeral loopback port, then runs
-// --clients concurrent connections of --requests calls each (system.ping,
-// instrument.angles, job.status in turn) while --subscribers connections take
+// --clients concurrent connections of --requests calls each (--calls:
+// system.ping, system.status, job.status in turn by default) while --subscribers connections take
 // the angles stream at --rate-hz, --idle-subscribers of them never reading.
 // Meanwhile a circle scan runs, and the same scan runs once before the load as
 // the baseline: the ratio of wall time to instrument time shows whether the
 // load disturbed the scan's pacing. Reports per-method outcomes, p50/p99
-// latency and tachyd's RSS growth (/proc/PID/status VmRSS).
+// latency and tachyd's RSS growth (/proc/PID/status VmRSS); fails on any call
+// that is not answered or answers an error.
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -51,7 +52,15 @@ struct Options {
   int scan_points = 12;
   long max_rss_growth_kb = 10 * 1024;
   bool json = false;
+  /// The calls each client makes in turn (kCallNames). instrument.angles is
+  /// not among the defaults: it answers busy while the scan runs (PROTOCOL.md
+  /// §4.3), and every error answer fails the run.
+  std::vector<std::string> calls{"ping", "status", "job"};
 };
+
+/// --calls names → methods.
+const std::map<std::string, std::string> kCallNames{
+    {"ping", "system.ping"}, {"status", "system.status"}, {"angles", "instrument.angles"}, {"job", "job.status"}};
 
 /// tachyd as a child process, its output in a log file in its own journal
 /// directory; stopped when this goes away.
@@ -173,16 +182,16 @@ ScanTiming run_scan(Client& controller, int points) {
 }
 
 /// One client's share of the load: `requests` calls, the methods in turn.
-void run_client(std::uint16_t port, int requests, std::uint64_t job_id, Tally& tally) {
-  static const std::vector<std::pair<std::string, nlohmann::json>> kCalls{
-      {"system.ping", nlohmann::json::object()}, {"instrument.angles", nlohmann::json::object()}, {"job.status", {}}};
+void run_client(std::uint16_t port, int requests, const std::vector<std::string>& calls, std::uint64_t job_id,
+                Tally& tally) {
   std::map<std::string, Outcomes> outcomes;
   std::vector<double> latencies;
   latencies.reserve(static_cast<std::size_t>(requests));
   auto client = connect(port);
   for (int i = 0; i < requests; ++i) {
-    const auto& [method, fixed] = kCalls[static_cast<std::size_t>(i) % kCalls.size()];
-    const nlohmann::json params = method == "job.status" ? nlohmann::json{{"job_id", job_id}} : fixed;
+    const std::string& method = kCallNames.at(calls[static_cast<std::size_t>(i) % calls.size()]);
+    const nlohmann::json params =
+        method == "job.status" ? nlohmann::json{{"job_id", job_id}} : nlohmann::json::object();
     const auto sent = Clock::now();
     const auto result = client->call(method, params, 30s);
     latencies.push_back(std::chrono::duration<double, std::milli>(Clock::now() - sent).count());
@@ -259,7 +268,7 @@ int run(const Options& options) {
   for (int i = 0; i < options.clients; ++i) {
     clients.emplace_back([&, job_id = baseline.job_id] {
       try {
-        run_client(*port, options.requests, job_id, tally);
+        run_client(*port, options.requests, options.calls, job_id, tally);
       } catch (const std::exception& error) {
         ++failed_clients;
         fmt::print(stderr, "client: {}\n", error.what());
@@ -294,17 +303,21 @@ int run(const Options& options) {
 
   std::uint64_t answered = 0;
   std::uint64_t unanswered = 0;
+  std::uint64_t error_answers = 0;
   nlohmann::json methods = nlohmann::json::object();
   for (const auto& [method, o] : tally.by_method) {
     std::uint64_t errors = 0;
     for (const auto& [code, n] : o.errors) errors += n;
+    error_answers += errors;
     answered += o.ok + errors;
     unanswered += o.unanswered;
     methods[method] = {{"ok", o.ok}, {"errors", o.errors}, {"unanswered", o.unanswered}};
   }
   std::sort(tally.latencies_ms.begin(), tally.latencies_ms.end());
   const long rss_growth_kb = std::max(rss_max_kb, rss_end_kb) - rss_start_kb;
-  const bool passed = unanswered == 0 && failed_clients == 0 &&
+  // Every call must succeed: an error answer (busy, instrument_timeout, …)
+  // under load is a failure of the daemon as much as a missing one.
+  const bool passed = unanswered == 0 && error_answers == 0 && failed_clients == 0 &&
                       answered == static_cast<std::uint64_t>(options.clients) * static_cast<std::uint64_t>(options.requests) &&
                       rss_growth_kb < options.max_rss_growth_kb;
   const nlohmann::json report{
@@ -315,6 +328,7 @@ int run(const Options& options) {
       {"rate_hz", options.rate_hz},
       {"time_scale", options.time_scale},
       {"answered", answered},
+      {"error_answers", error_answers},
       {"unanswered", unanswered},
       {"methods", methods},
       {"requests_per_s", static_cast<double>(answered) / load_s},
@@ -342,9 +356,9 @@ int run(const Options& options) {
       fmt::print("  {:<18} ok {:>8}  errors{}  unanswered {}\n", method, o.ok, errors.empty() ? " 0" : errors,
                  o.unanswered);
     }
-    fmt::print("answered {} of {}, unanswered {}; {:.0f} requests/s\n", answered,
-               static_cast<std::uint64_t>(options.clients) * static_cast<std::uint64_t>(options.requests), unanswered,
-               static_cast<double>(answered) / load_s);
+    fmt::print("answered {} of {} ({} of them errors), unanswered {}; {:.0f} requests/s\n", answered,
+               static_cast<std::uint64_t>(options.clients) * static_cast<std::uint64_t>(options.requests),
+               error_answers, unanswered, static_cast<double>(answered) / load_s);
     fmt::print("latency p50 {:.3f} ms, p99 {:.3f} ms, max {:.3f} ms\n", report["latency_ms"]["p50"].get<double>(),
                report["latency_ms"]["p99"].get<double>(), report["latency_ms"]["max"].get<double>());
     fmt::print("events read by the reading subscribers {}; dropped for the idle ones {}\n", events_read.load(),
@@ -388,6 +402,10 @@ const LabCommandRegistration kRegistration{LabCommand{
           ->check(CLI::Range(2, 1000))
           ->capture_default_str();
       sub.add_option("--max-rss-growth-kb", options->max_rss_growth_kb, "fail above this growth of tachyd's RSS")
+          ->capture_default_str();
+      sub.add_option("--calls", options->calls, "the calls each client makes in turn: ping, status, angles, job")
+          ->check(CLI::IsMember({"ping", "status", "angles", "job"}))
+          ->delimiter(',')
           ->capture_default_str();
       sub.add_flag("--json", options->json, "print the report as JSON");
       return [options]() -> int {
