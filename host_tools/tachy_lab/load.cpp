@@ -85,19 +85,7 @@ class Daemon {
   /// The port from tachyd's "listening on 127.0.0.1:PORT" line.
   std::optional<std::uint16_t> wait_for_port() const { return child_process::wait_for_tachyd_port(process_, 20s); }
 
-  long rss_kb() const {
-    std::ifstream status(fmt::format("/proc/{}/status", process_.pid()));
-    std::string key;
-    while (status >> key) {
-      if (key == "VmRSS:") {
-        long kb = -1;
-        status >> kb;
-        return kb;
-      }
-      status.ignore(4096, '\n');
-    }
-    return -1;
-  }
+  long rss_kb() const { return child_process::resident_kb(process_.pid()); }
 
  private:
   /// An empty directory at `dir` (an earlier run's files removed).

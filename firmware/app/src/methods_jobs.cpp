@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
 // scan.* (jobs that measure a path of directions) and job.* (their bookkeeping).
+#include <algorithm>
 #include <array>
 #include <boost/asio/awaitable.hpp>
 #include <fmt/core.h>
 
+#include "tachy/app/journal_file.hpp"
 #include "tachy/app/methods.hpp"
+#include "tachy/app/scan_result.hpp"
 #include "tachy/app/session.hpp"
 #include "tachy/core/scan_paths.hpp"
 #include "tachy/core/tsp.hpp"
@@ -32,36 +35,39 @@ constexpr std::int64_t kMaxResultPoints = 10'000;
 /// A page's points stay under an eighth of the output queue, as journal.export's.
 constexpr std::size_t kMaxResultPageBytes = std::size_t{512} << 10;
 
-/// `result` with its `points` array cut to [offset, offset + limit) and at
-/// most kMaxResultPageBytes of them, plus points_total, points_offset and,
-/// when more follow, next_offset. Results without points come back whole.
+/// `result` with its points (a `points` array, or the compact points of a
+/// scan, scan_result.hpp) cut to [offset, offset + limit) and at most
+/// kMaxResultPageBytes of them, plus points_total, points_offset and, when
+/// more follow, next_offset. Results without points come back whole.
 std::variant<nlohmann::json, RpcFailure> result_page(const nlohmann::json& result, std::size_t offset,
-                                                     std::size_t limit) {
+                                                     std::size_t limit, const MeasurementLookup& lookup) {
   const auto points = result.find("points");
-  if (points == result.end() || !points->is_array()) {
+  const bool plain = points != result.end() && points->is_array();
+  const std::optional<std::size_t> compact = compact_point_count(result);
+  if (!plain && !compact) {
     if (offset != 0) return protocol::invalid_param("offset", "this job's result has no points to page");
     return result;
   }
-  if (offset > points->size()) {
-    return protocol::invalid_param("offset", fmt::format("the result has {} points", points->size()));
-  }
+  const std::size_t total = plain ? points->size() : *compact;
+  if (offset > total) return protocol::invalid_param("offset", fmt::format("the result has {} points", total));
   nlohmann::json out = nlohmann::json::object();
   for (auto it = result.begin(); it != result.end(); ++it) {
-    if (it.key() != "points") out[it.key()] = it.value();
+    if (it.key() != "points" && it.key() != "point_refs" && it.key() != "misses") out[it.key()] = it.value();
   }
   nlohmann::json page = nlohmann::json::array();
   std::size_t bytes = 0;
   std::size_t next = offset;
-  for (; next < points->size() && page.size() < limit; ++next) {
-    const std::size_t size = (*points)[next].dump().size() + 1;
+  for (; next < total && page.size() < limit; ++next) {
+    nlohmann::json point = plain ? (*points)[next] : compact_point(result, next, lookup);
+    const std::size_t size = point.dump().size() + 1;
     if (!page.empty() && bytes + size > kMaxResultPageBytes) break;
     bytes += size;
-    page.push_back((*points)[next]);
+    page.push_back(std::move(point));
   }
   out["points"] = std::move(page);
-  out["points_total"] = points->size();
+  out["points_total"] = total;
   out["points_offset"] = offset;
-  if (next < points->size()) out["next_offset"] = next;
+  if (next < total) out["next_offset"] = next;
   return out;
 }
 
@@ -206,7 +212,8 @@ void register_job_methods(MethodTable& methods, Services& services) {
                "the result of a finished job {job_id, offset?, limit?: points per page, default 1000} (partial if "
                "failed or cancelled; a scan's points paged, next_offset continues)",
                false, true},
-              [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+              [&controller, &journal = services.journal](const nlohmann::json& params,
+                                                         Session&) -> asio::awaitable<Outcome> {
                 ParamReader p{params};
                 const auto id = read_job_id(p);
                 const auto offset = p.optional_integer("offset", 0, kMaxResultPoints).value_or(0);
@@ -220,7 +227,16 @@ void register_job_methods(MethodTable& methods, Services& services) {
                                             fmt::format("job {} is {}; its result exists once it ends", id,
                                                         core::to_string(job->state)));
                 }
-                auto paged = result_page(*job->result, static_cast<std::size_t>(offset), static_cast<std::size_t>(limit));
+                const MeasurementLookup lookup = [&](std::uint64_t measurement_id) -> std::optional<nlohmann::json> {
+                  const auto& records = journal.records();
+                  const auto it = std::lower_bound(
+                      records.begin(), records.end(), measurement_id,
+                      [](const core::JournalRecord& r, std::uint64_t wanted) { return r.id < wanted; });
+                  if (it == records.end() || it->id != measurement_id) return std::nullopt;
+                  return controller.measurement_json(*it);
+                };
+                auto paged = result_page(*job->result, static_cast<std::size_t>(offset), static_cast<std::size_t>(limit),
+                                         lookup);
                 if (auto* failure = std::get_if<RpcFailure>(&paged)) co_return std::move(*failure);
                 nlohmann::json out = std::get<nlohmann::json>(std::move(paged));
                 out["job_id"] = job->id;

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "tachy/app/rpc_errors.hpp"
+#include "tachy/app/scan_result.hpp"
 
 namespace tachy::app {
 
@@ -23,21 +24,20 @@ JobBody scan_job_body(ScanPlan plan) {
   auto shared = std::make_shared<const ScanPlan>(std::move(plan));
   return [shared](JobContext& job) -> boost::asio::awaitable<JobOutcome> {
     const ScanPlan& scan = *shared;
-    nlohmann::json points = nlohmann::json::array();
+    ScanPoints points;
     for (std::size_t i = 0; i < scan.path.size(); ++i) {
       auto shot = co_await job.move_and_measure(scan.path[i], scan.mode);
       if (job.ended()) break;
       if (shot) {
-        nlohmann::json point = std::move(shot.value().json);
-        point["index"] = i;
-        points.push_back(std::move(point));
+        const nlohmann::json& point = shot.value().json;
+        points.add_measured(point["id"].get<std::uint64_t>(), point["instrument_time_s"].get<double>());
       } else {
-        points.push_back(miss_json(i, scan.path[i], shot.error()));
+        points.add_missed(miss_json(i, scan.path[i], shot.error()));
       }
       job.progress(i + 1, scan.path.size());
     }
     nlohmann::json result = scan.extra_result;
-    result["points"] = std::move(points);
+    std::move(points).store_into(result);
     result["planned"] = scan.path.size();
     co_return result;
   };

@@ -57,6 +57,8 @@ void JobTable::finish(JobId id, JobState final_state, nlohmann::json result, std
     return;
   }
   job->state = final_state;
+  job->result_bytes = approximate_json_bytes(result);
+  retained_bytes_ += job->result_bytes;
   job->result = std::move(result);
   job->error_code = std::move(error_code);
   job->error_message = std::move(error_message);
@@ -64,6 +66,7 @@ void JobTable::finish(JobId id, JobState final_state, nlohmann::json result, std
   queue_.erase(std::remove(queue_.begin(), queue_.end(), id), queue_.end());
   finished_.push_back(id);
   forget_old_finished();
+  evict_old_results(id);
 }
 
 bool JobTable::cancel_queued(JobId id) {
@@ -98,8 +101,45 @@ std::vector<const JobRecord*> JobTable::list() const {
 
 void JobTable::forget_old_finished() {
   while (finished_.size() > kMaxFinishedJobs) {
+    if (const auto* job = find(finished_.front())) retained_bytes_ -= job->result_bytes;
     jobs_.erase(finished_.front());
     finished_.pop_front();
+  }
+}
+
+void JobTable::evict_old_results(JobId keep) {
+  // The newest result is kept whatever its size: the client that ran the job
+  // is the one most likely to ask for it.
+  for (auto it = finished_.begin(); retained_bytes_ > kMaxRetainedResultBytes && it != finished_.end(); ++it) {
+    JobRecord* job = find_mutable(*it);
+    if (job == nullptr || *it == keep || job->result_evicted) continue;
+    retained_bytes_ -= job->result_bytes;
+    job->result = nlohmann::json{
+        {"evicted", true},
+        {"evicted_bytes", job->result_bytes},
+        {"reason", "retained job results are bounded; the oldest were dropped first. The job's measurements are "
+                   "in the journal (journal.export; each record names its job_id)"}};
+    job->result_bytes = 0;
+    job->result_evicted = true;
+  }
+}
+
+std::size_t approximate_json_bytes(const nlohmann::json& value) {
+  constexpr std::size_t kNode = 16;  // sizeof(nlohmann::json)
+  switch (value.type()) {
+    case nlohmann::json::value_t::string: return kNode + 32 + value.get_ref<const std::string&>().size();
+    case nlohmann::json::value_t::binary: return kNode + 48 + value.get_binary().size();
+    case nlohmann::json::value_t::array: {
+      std::size_t bytes = kNode + 24;
+      for (const auto& item : value) bytes += approximate_json_bytes(item);
+      return bytes;
+    }
+    case nlohmann::json::value_t::object: {
+      std::size_t bytes = kNode + 48;
+      for (const auto& [key, item] : value.items()) bytes += 64 + key.size() + approximate_json_bytes(item);  // map node
+      return bytes;
+    }
+    default: return kNode;
   }
 }
 
@@ -111,6 +151,7 @@ nlohmann::json job_status_json(const JobRecord& job) {
                            {"total", job.total},
                            {"instrument_time_s", job.instrument_time_s}};
   if (job.error_code) status["error"] = {{"code", *job.error_code}, {"message", job.error_message}};
+  if (job.result_evicted) status["result_evicted"] = true;
   return status;
 }
 

@@ -110,6 +110,20 @@ std::optional<std::string> ChildProcess::wait_for_log(const std::regex& pattern,
   }
 }
 
+long resident_kb(pid_t pid) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string key;
+  while (status >> key) {
+    if (key == "VmRSS:") {
+      long kb = -1;
+      status >> kb;
+      return kb;
+    }
+    status.ignore(4096, '\n');
+  }
+  return -1;
+}
+
 std::optional<std::uint16_t> wait_for_tachyd_port(const ChildProcess& tachyd, std::chrono::milliseconds timeout) {
   static const std::regex listening{R"(listening on 127\.0\.0\.1:(\d+))"};
   const auto port = tachyd.wait_for_log(listening, timeout);

@@ -97,6 +97,10 @@ class Controller {
   /// Rate of the angles event stream (0 stops it), clamped to the ceiling.
   void set_angles_rate(double rate_hz);
 
+  /// A journalled measurement as the protocol shows it (instrument.measure,
+  /// event.measurements, a scan's points).
+  nlohmann::json measurement_json(const core::JournalRecord& record) const;
+
  private:
   friend class JobContext;
 
@@ -128,7 +132,6 @@ class Controller {
   /// Journals a shot, publishes it, and returns the protocol object.
   std::variant<nlohmann::json, protocol::RpcFailure> record(const hal::Measurement& m,
                                                             std::optional<core::JobId> job);
-  nlohmann::json measurement_json(const core::JournalRecord& record) const;
   void publish_state();
   void publish_progress(const core::JobRecord& job);
   double instrument_now_s() const;

@@ -4,7 +4,9 @@
 //
 // Bounds: at most kMaxQueuedJobs wait behind the running one; finished jobs
 // are kept for job.status / job.result until kMaxFinishedJobs newer ones have
-// finished (oldest forgotten first).
+// finished (oldest forgotten first). Their results together stay under
+// kMaxRetainedResultBytes (approximate_json_bytes): past it the oldest
+// results are evicted (the job stays listed; its result says so).
 #pragma once
 
 #include <cstddef>
@@ -37,12 +39,21 @@ struct JobRecord {
   std::optional<nlohmann::json> result;  ///< set when done (partial when failed/cancelled)
   std::optional<std::string> error_code;  ///< stable code when failed
   std::string error_message;
+  std::size_t result_bytes = 0;  ///< approximate_json_bytes of result while retained
+  bool result_evicted = false;   ///< result dropped to bound the retained bytes
 };
+
+/// Heap bytes a JSON value takes, roughly (nlohmann's nodes, strings and
+/// binary payloads): the measure of what retained results cost.
+std::size_t approximate_json_bytes(const nlohmann::json& value);
 
 class JobTable {
  public:
   static constexpr std::size_t kMaxQueuedJobs = 16;
   static constexpr std::size_t kMaxFinishedJobs = 64;
+  /// 16 MiB: 64 scans of 10 000 points in their compact form (app/scan_result.hpp,
+  /// ≈ 0.16 MB each) fit; results as JSON trees (≈ 17 MB each) would not.
+  static constexpr std::size_t kMaxRetainedResultBytes = std::size_t{16} << 20;
 
   /// Adds a job in state queued; nullopt when the queue is full.
   std::optional<JobId> enqueue(std::string kind, nlohmann::json params, std::size_t total);
@@ -65,16 +76,20 @@ class JobTable {
   std::optional<JobId> running() const { return running_; }
   /// Every known job, oldest first.
   std::vector<const JobRecord*> list() const;
+  /// Sum of result_bytes over the retained results.
+  std::size_t retained_result_bytes() const { return retained_bytes_; }
 
  private:
   JobRecord* find_mutable(JobId id);
   void forget_old_finished();
+  void evict_old_results(JobId keep);
 
   JobId next_id_ = 1;
   std::map<JobId, JobRecord> jobs_;
   std::deque<JobId> queue_;
   std::deque<JobId> finished_;
   std::optional<JobId> running_;
+  std::size_t retained_bytes_ = 0;
 };
 
 /// {job_id, kind, state, step, total, instrument_time_s[, error]} for the protocol.

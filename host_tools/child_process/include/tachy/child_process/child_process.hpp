@@ -52,6 +52,9 @@ class ChildProcess {
   std::optional<int> status_;
 };
 
+/// Resident memory of a process (VmRSS of /proc/PID/status) in kB, -1 when unknown.
+long resident_kb(pid_t pid);
+
 /// The port of tachyd's "listening on HOST:PORT" log line.
 std::optional<std::uint16_t> wait_for_tachyd_port(const ChildProcess& tachyd, std::chrono::milliseconds timeout);
 
