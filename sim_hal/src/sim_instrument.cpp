@@ -2,6 +2,8 @@
 #include "tachy/sim/sim_instrument.hpp"
 
 #include <boost/asio/post.hpp>
+#include <boost/asio/prefer.hpp>
+#include <boost/asio/execution/outstanding_work.hpp>
 #include <cmath>
 #include <fmt/format.h>
 #include <stdexcept>
@@ -96,7 +98,7 @@ bool SimInstrument::reject_if_unavailable(hal::Handler<T>& handler) {
 
 template <typename T>
 void SimInstrument::start(hal::Handler<T> handler, hal::Timeout timeout, double duration_s,
-                          std::function<hal::Result<T>()> produce, std::optional<Slew> slew) {
+                          std::function<hal::Result<T>()> produce, std::optional<Slew> slew, Prepare prepare) {
   const double timeout_s = std::max(0.0, std::chrono::duration<double>(timeout).count());
   auto shared = std::make_shared<hal::Handler<T>>(std::move(handler));
   Pending p;
@@ -116,6 +118,7 @@ void SimInstrument::start(hal::Handler<T> handler, hal::Timeout timeout, double 
       if (cut) apply_partial_slew(*cut, timeout_s);
       (*shared)(error(hal::ErrorCode::timeout, message));
     };
+    prepare = {};  // the deadline passes before the preparation would matter
   } else {
     p.duration_s = duration_s;
     p.slew = slew;
@@ -124,7 +127,15 @@ void SimInstrument::start(hal::Handler<T> handler, hal::Timeout timeout, double 
   const std::uint64_t id = p.id;
   const double d = p.duration_s;
   pending_ = std::move(p);
-  arm(id, d);
+  if (!prepare) {
+    arm(id, d);
+    return;
+  }
+  std::weak_ptr<int> alive = alive_;
+  prepare([this, alive, id, d] {
+    // A stop may have ended the operation while it was being prepared.
+    if (alive.lock() && pending_ && pending_->id == id) arm(id, d);
+  });
 }
 
 void SimInstrument::arm(std::uint64_t id, double duration_s) {
@@ -219,25 +230,25 @@ hal::Result<hal::Measurement> SimInstrument::shoot(hal::EdmMode mode, std::uint6
   return m;
 }
 
-hal::CameraImage SimInstrument::render(std::uint64_t index) const {
+SimInstrument::CaptureSnapshot SimInstrument::capture_snapshot(std::uint64_t index) const {
   const TruePointing pose = true_pointing();
-  RenderRequest request;
+  CaptureSnapshot snapshot;
+  RenderRequest& request = snapshot.request;
   request.T_world_camera = pose.T_world_camera;
   request.intrinsics = profile_.camera.intrinsics;
   request.light_world = T_world_instrument_.translation();
   request.ambient = profile_.camera.ambient;
   if (laser_on_) {
-    request.laser_beam = &beam_;
+    request.laser_beam = &beam_;  // not changed while an operation is in flight
     request.laser_frame = beam_frame(pose.T_world_edm.translation(), pose.T_world_edm.linear().col(2),
                                      true_hz_rad_ + station_.heading_rad);
   }
-  hal::CameraImage image;
+  hal::CameraImage& image = snapshot.frame;
   image.width_px = request.intrinsics.width_px;
   image.height_px = request.intrinsics.height_px;
-  image.pixels = render_greyscale(*raycaster_, request);
   image.intrinsics = request.intrinsics;
   image.pointing = read_encoders(index);
-  return image;
+  return snapshot;
 }
 
 // --- operations ----------------------------------------------------------------
@@ -323,8 +334,25 @@ void SimInstrument::async_capture(hal::Timeout timeout, hal::Handler<hal::Camera
   }
   if (reject_if_unavailable(handler)) return;
   const std::uint64_t index = next_index_++;
-  start<hal::CameraImage>(std::move(handler), timeout, profile_.camera.capture_time_s,
-                          [this, index]() -> hal::Result<hal::CameraImage> { return render(index); });
+  // The render (about 0.14 µs a pixel: 9.6 s for 8192 × 8192) runs on the
+  // render thread from a snapshot taken now, so the io executor keeps
+  // answering (instrument.stop above all); the capture's simulated time
+  // starts once the pixels are there.
+  auto image = std::make_shared<hal::CameraImage>();
+  Prepare render = [this, image, snapshot = capture_snapshot(index)](std::function<void()> ready) mutable {
+    auto back = boost::asio::prefer(executor_, boost::asio::execution::outstanding_work.tracked);
+    boost::asio::post(render_thread_, [raycaster = raycaster_, image, snapshot = std::move(snapshot),
+                                       ready = std::move(ready), back]() mutable {
+      snapshot.frame.pixels = render_greyscale(*raycaster, snapshot.request);
+      boost::asio::post(back, [image, frame = std::move(snapshot.frame), ready = std::move(ready)]() mutable {
+        *image = std::move(frame);
+        ready();
+      });
+    });
+  };
+  start<hal::CameraImage>(
+      std::move(handler), timeout, profile_.camera.capture_time_s,
+      [image]() -> hal::Result<hal::CameraImage> { return std::move(*image); }, std::nullopt, std::move(render));
 }
 
 void SimInstrument::async_stop(hal::Handler<hal::Done> handler) {

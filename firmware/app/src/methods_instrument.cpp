@@ -2,6 +2,11 @@
 // instrument.*: identity, angles, positioning, EDM shots, laser, stop.
 #include <array>
 #include <boost/asio/awaitable.hpp>
+#include <boost/asio/co_spawn.hpp>
+#include <boost/asio/thread_pool.hpp>
+#include <boost/asio/use_awaitable.hpp>
+#include <memory>
+#include <string>
 #include <string_view>
 
 #include "tachy/app/methods.hpp"
@@ -24,8 +29,24 @@ hal::EdmMode read_edm_mode(ParamReader& p, std::string_view field) {
   return name ? hal::edm_mode_from_string(*name).value_or(hal::EdmMode::standard) : hal::EdmMode::standard;
 }
 
+namespace {
+
+/// A capture's PNG and base64 text, made on `pool` (an 8192² image takes
+/// seconds); the awaiting coroutine resumes on its own executor. Not a
+/// coroutine itself, so no frame of it holds the lambda's type.
+asio::awaitable<std::string> encode_on(asio::thread_pool& pool, std::shared_ptr<const hal::CameraImage> image) {
+  return asio::co_spawn(
+      pool, [image = std::move(image)]() -> asio::awaitable<std::string> {
+        co_return protocol::base64_encode(sim::encode_png(*image));
+      },
+      asio::use_awaitable);
+}
+
+}  // namespace
+
 void register_instrument_methods(MethodTable& methods, Services& services) {
   auto& controller = services.controller;
+  auto encoder = std::make_shared<asio::thread_pool>(1);
   methods.add({"instrument.info", "model, serial, firmware and capabilities of the instrument", false, true},
               [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
                 ParamReader p{params};
@@ -70,22 +91,23 @@ void register_instrument_methods(MethodTable& methods, Services& services) {
                "one telescope camera image at the current pointing -> {width_px, height_px, intrinsics, pointing, "
                "format: png, data_base64}",
                false, true},
-              [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+              [&controller, encoder](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
                 ParamReader p{params};
                 if (auto failure = p.finish()) co_return *failure;
                 auto captured = co_await controller.capture();
                 if (auto* failure = std::get_if<RpcFailure>(&captured)) co_return std::move(*failure);
-                const auto& image = std::get<hal::CameraImage>(captured);
-                const auto& k = image.intrinsics;
+                auto image = std::make_shared<const hal::CameraImage>(std::get<hal::CameraImage>(std::move(captured)));
+                std::string data = co_await encode_on(*encoder, image);
+                const auto& k = image->intrinsics;
                 co_return nlohmann::json{
-                    {"width_px", image.width_px},
-                    {"height_px", image.height_px},
+                    {"width_px", image->width_px},
+                    {"height_px", image->height_px},
                     {"intrinsics",
                      {{"fx_px", k.fx_px}, {"fy_px", k.fy_px}, {"cx_px", k.cx_px}, {"cy_px", k.cy_px},
                       {"width_px", k.width_px}, {"height_px", k.height_px}}},
-                    {"pointing", {{"hz", image.pointing.hz_rad}, {"v", image.pointing.v_rad}}},
+                    {"pointing", {{"hz", image->pointing.hz_rad}, {"v", image->pointing.v_rad}}},
                     {"format", "png"},
-                    {"data_base64", protocol::base64_encode(sim::encode_png(image))}};
+                    {"data_base64", std::move(data)}};
               });
   // Any client may stop the instrument: stopping is a safety function.
   methods.add({"instrument.stop", "stop whatever runs (operation, job, queued jobs) and halt the motors", false,

@@ -21,6 +21,7 @@
 #include <Eigen/Geometry>
 #include <boost/asio/any_io_executor.hpp>
 #include <boost/asio/steady_timer.hpp>
+#include <boost/asio/thread_pool.hpp>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -28,6 +29,7 @@
 #include <optional>
 
 #include "tachy/hal/instrument.hpp"
+#include "tachy/sim/camera_renderer.hpp"
 #include "tachy/sim/edm_beam.hpp"
 #include "tachy/sim/instrument_profile.hpp"
 #include "tachy/sim/scene.hpp"
@@ -116,9 +118,14 @@ class SimInstrument final : public hal::Instrument {
     std::chrono::steady_clock::time_point real_start;
   };
 
+  /// Work an operation does before its simulated duration starts (a camera
+  /// render): it calls the given function, on the io executor, when done.
+  using Prepare = std::function<void(std::function<void()> ready)>;
+
   template <typename T>
   void start(hal::Handler<T> handler, hal::Timeout timeout, double duration_s,
-             std::function<hal::Result<T>()> produce, std::optional<Slew> slew = std::nullopt);
+             std::function<hal::Result<T>()> produce, std::optional<Slew> slew = std::nullopt,
+             Prepare prepare = {});
   template <typename T>
   bool reject_if_unavailable(hal::Handler<T>& handler);
   template <typename T>
@@ -129,7 +136,13 @@ class SimInstrument final : public hal::Instrument {
 
   hal::Angles read_encoders(std::uint64_t index) const;
   hal::Result<hal::Measurement> shoot(hal::EdmMode mode, std::uint64_t index);
-  hal::CameraImage render(std::uint64_t index) const;
+  /// What the camera sees now (pose, light, laser spot) and the image's
+  /// frame without pixels: the snapshot a render works from.
+  struct CaptureSnapshot {
+    RenderRequest request;
+    hal::CameraImage frame;
+  };
+  CaptureSnapshot capture_snapshot(std::uint64_t index) const;
 
   boost::asio::any_io_executor executor_;
   std::shared_ptr<const Scene> scene_;
@@ -153,6 +166,10 @@ class SimInstrument final : public hal::Instrument {
   std::uint64_t next_id_ = 0;
   std::optional<Pending> pending_;
   std::optional<BeamReturn> last_beam_;
+  /// Camera renders run here, off the io executor (an 8192² image takes
+  /// seconds). Last member: destroyed first, it waits for a render in
+  /// progress before what the render reads goes away.
+  boost::asio::thread_pool render_thread_{1};
 };
 
 }  // namespace tachy::sim
