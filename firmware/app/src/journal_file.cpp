@@ -159,8 +159,10 @@ JournalResult<JournalFile> JournalFile::open(const std::filesystem::path& direct
   }
 
   journal.size_bytes_ = scan.valid_prefix_bytes;
-  // Saturating: ids past kMaxJournalRecordId are refused by append() anyway.
-  journal.last_id_ = scan.last_id + std::min(scan.ids_in_doubt, core::kMaxJournalRecordId);
+  // Clamped, so the sum cannot wrap (a newer-schema line may carry any id):
+  // append() refuses every id past kMaxJournalRecordId anyway.
+  journal.last_id_ = std::min(scan.last_id, core::kMaxJournalRecordId) +
+                     std::min(scan.ids_in_doubt, core::kMaxJournalRecordId);
   journal.record_count_ = scan.record_count;
   journal.records_.assign(std::make_move_iterator(scan.records.begin()), std::make_move_iterator(scan.records.end()));
   journal.open_diagnostics_ = std::move(scan.diagnostics);
