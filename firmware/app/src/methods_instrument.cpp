@@ -21,6 +21,7 @@ namespace tachy::app {
 namespace asio = boost::asio;
 using protocol::Outcome;
 using protocol::ParamReader;
+using protocol::RpcFailure;
 
 constexpr std::array<std::string_view, 4> kEdmModeNames{"standard", "fast", "tracking", "average"};
 
