@@ -77,6 +77,11 @@ if(NOT CMAKE_CROSSCOMPILING)
     add_dependencies(system_${stem} tachyd tachy-geocom-sim)
   endforeach()
   target_compile_definitions(system_tachy_lab_bench_test PRIVATE TACHY_LAB_PATH="$<TARGET_FILE:tachy-lab>")
+  # Under ASan the allocator's quarantine makes RSS count freed memory: the
+  # retained-results test then reports the growth without bounding it.
+  if(CMAKE_CXX_FLAGS MATCHES "sanitize=[a-z,]*address")
+    target_compile_definitions(system_retained_results_test PRIVATE TACHY_RSS_NOT_A_BOUND=1)
+  endif()
   add_dependencies(system_tachy_lab_bench_test tachy-lab)
 endif()
 
@@ -114,6 +119,12 @@ if(NOT CMAKE_CROSSCOMPILING)
                    ${tachy_load_rss_limit})
   set_tests_properties("host_tools/tachy_lab: load smoke" PROPERTIES
       PASS_REGULAR_EXPRESSION "load: passed" FAIL_REGULAR_EXPRESSION "load: FAILED" TIMEOUT 120)
+  # instrument.angles answers busy while the scan runs: the run must fail on those answers.
+  add_test(NAME "host_tools/tachy_lab: load fails on error answers"
+           COMMAND tachy-lab load --tachyd $<TARGET_FILE:tachyd> --clients 4 --requests 40 --scan-points 4
+                   --calls angles ${tachy_load_rss_limit})
+  set_tests_properties("host_tools/tachy_lab: load fails on error answers" PROPERTIES
+      PASS_REGULAR_EXPRESSION "load: FAILED" FAIL_REGULAR_EXPRESSION "load: passed" TIMEOUT 120)
 endif()
 
 # The GeoCOM link-fault soak, short: a few hundred operations

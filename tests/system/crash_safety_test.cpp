@@ -1,15 +1,18 @@
 // SPDX-License-Identifier: Apache-2.0
-// Crash safety of the journal (docs/DESIGN.md §3: nothing acknowledged is lost).
-// The real tachyd binary runs scans on the simulated instrument and is killed
-// with SIGKILL at random moments, then restarted on the same journal, over and
-// over. Every measurement a client was told about (an event.measurements
-// notification, sent only after the record was fsync'ed) must be in the
-// journal afterwards, and every restart must succeed whatever the kill tore.
+// Crash safety of the journal (docs/DESIGN.md §3: nothing acknowledged is
+// lost). The real tachyd binary runs scans on the simulated instrument and is
+// killed with SIGKILL at random moments, then restarted on the same journal,
+// over and over. Every measurement a client was told about (an
+// event.measurements notification, sent only after the record was fsync'ed)
+// must be in the journal afterwards, and every restart must succeed whatever
+// the kill tore. The second case is the crash-and-damage soak of
+// host_tools/child_process/journal_soak.hpp, short (`tachy-lab journal-soak`
+// runs it long): one random byte of the journal changed between restarts,
+// every damage reported, no acknowledged record lost unreported.
 #include <doctest/doctest.h>
 
 #include <unistd.h>
 
-#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
@@ -17,30 +20,16 @@
 #include <string>
 #include <vector>
 
-#include "tachyd_process.hpp"
 #include "tachy/app/journal_file.hpp"
-#include "tachy/protocol_client/client.hpp"
+#include "tachy/child_process/journal_soak.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-using namespace std::chrono_literals;
-using tachy::protocol_client::Client;
-using tachy::testing::TachydProcess;
+namespace cp = tachy::child_process;
 
-constexpr const char* kStation = "crash";
-
-/// tachyd on the simulated lab scene, paced so that a scan takes a while.
-TachydProcess start_tachyd(const fs::path& journal_dir, int seed) {
-  return TachydProcess(TACHY_TACHYD_PATH,
-                       {"--listen", "127.0.0.1:0", "--journal", journal_dir.string(), "--station-name", kStation,
-                        "--scene", "lab", "--seed", std::to_string(seed), "--time-scale", "40"},
-                       journal_dir / "tachyd.log");
-}
-
-nlohmann::json ok(const tachy::protocol_client::CallResult& result) {
-  REQUIRE(std::holds_alternative<nlohmann::json>(result));
-  return std::get<nlohmann::json>(result);
+int cycles_from(const char* variable, int fallback) {
+  return std::getenv(variable) ? std::atoi(std::getenv(variable)) : fallback;
 }
 
 }  // namespace
@@ -49,7 +38,7 @@ TEST_CASE("SIGKILL during scans never loses a measurement a client was told abou
   const fs::path dir = fs::temp_directory_path() / ("tachy-crash-" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const int cycles = std::getenv("TACHY_CRASH_CYCLES") ? std::atoi(std::getenv("TACHY_CRASH_CYCLES")) : 100;
+  const int cycles = cycles_from("TACHY_CRASH_CYCLES", 100);
   std::mt19937 rng(20261212);
   // A 12-point scan takes about 0.3 s at --time-scale 40; kills land anywhere
   // from before the scan starts to after it ended.
@@ -59,37 +48,15 @@ TEST_CASE("SIGKILL during scans never loses a measurement a client was told abou
   int kills_mid_scan = 0;
   for (int cycle = 0; cycle < cycles; ++cycle) {
     CAPTURE(cycle);
-    TachydProcess daemon = start_tachyd(dir, cycle + 1);
-    const auto port = daemon.wait_for_port(20s);
-    if (!port) FAIL("tachyd did not start:\n" << daemon.log_text());
-    auto connected = Client::connect("127.0.0.1", *port, 5s);
-    REQUIRE(std::holds_alternative<std::unique_ptr<Client>>(connected));
-    auto& client = *std::get<std::unique_ptr<Client>>(connected);
-    ok(client.call("events.subscribe", {{"topics", {"measurements"}}}));
-    ok(client.call("control.acquire"));
-    ok(client.call("scan.circle", {{"radius_rad", 0.05}, {"points", 12}, {"center_hz", 0.3}, {"center_v", 1.5}}));
-
-    const auto kill_at = std::chrono::steady_clock::now() + std::chrono::milliseconds(kill_after_ms(rng));
-    int seen_this_cycle = 0;
-    while (std::chrono::steady_clock::now() < kill_at) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(kill_at - std::chrono::steady_clock::now());
-      auto event = client.next_event(std::max(left, std::chrono::milliseconds(1)));
-      if (event && (*event)["method"] == "event.measurements") {
-        told.insert((*event)["params"]["id"].get<std::uint64_t>());
-        ++seen_this_cycle;
-      }
-    }
-    if (seen_this_cycle > 0 && seen_this_cycle < 12) ++kills_mid_scan;
-    daemon.kill_now();
+    const cp::KillCycle result = cp::run_kill_cycle(TACHY_TACHYD_PATH, dir, cycle + 1, kill_after_ms(rng));
+    told.insert(result.told.begin(), result.told.end());
+    if (!result.told.empty() && result.told.size() < 12) ++kills_mid_scan;
   }
-
   // The restart after the last kill must also come up cleanly.
-  {
-    TachydProcess daemon = start_tachyd(dir, 999);
-    REQUIRE(daemon.wait_for_port(20s).has_value());
-    daemon.kill_now();
-  }
-  auto journal = tachy::app::JournalFile::open(dir, kStation);
+  const cp::KillCycle last = cp::run_kill_cycle(TACHY_TACHYD_PATH, dir, 999, 0);
+  told.insert(last.told.begin(), last.told.end());
+
+  auto journal = tachy::app::JournalFile::open(dir, "crash");
   REQUIRE(std::holds_alternative<tachy::app::JournalFile>(journal));
   std::set<std::uint64_t> journalled;
   for (const auto& record : std::get<tachy::app::JournalFile>(journal).records()) journalled.insert(record.id);
@@ -104,4 +71,23 @@ TEST_CASE("SIGKILL during scans never loses a measurement a client was told abou
   CHECK(told.size() > static_cast<std::size_t>(cycles));  // the kills did not all land before the first shot
   CHECK(kills_mid_scan > cycles / 4);
   fs::remove_all(dir);
+}
+
+TEST_CASE("SIGKILL and a damaged byte between restarts: every damage reported, nothing lost unreported") {
+  cp::JournalSoakOptions options;
+  options.tachyd = TACHY_TACHYD_PATH;
+  options.work_dir = fs::temp_directory_path() / ("tachy-damage-" + std::to_string(getpid()));
+  options.cycles = cycles_from("TACHY_DAMAGE_CYCLES", 30);
+  const cp::JournalSoakReport report = cp::run_journal_soak(options);
+  for (const auto& problem : report.problems) MESSAGE(problem);
+  MESSAGE(report.cycles << " kills, " << report.damaged_bytes << " damaged bytes, " << report.acknowledged
+                        << " records acknowledged, " << report.intact << " intact, " << report.in_reported_lines
+                        << " in reported lines, " << report.lost_unreported << " lost unreported, "
+                        << report.damage_unreported << " damages unreported, " << report.told_twice
+                        << " ids told twice");
+  CHECK(report.lost_unreported == 0);
+  CHECK(report.damage_unreported == 0);
+  CHECK(report.told_twice == 0);
+  CHECK(report.acknowledged > static_cast<std::size_t>(report.cycles));
+  fs::remove_all(options.work_dir);
 }

@@ -9,6 +9,7 @@
 
 #include "tachy/app/log.hpp"
 #include "tachy/app/session.hpp"
+#include "tachy/app/sim_deadlines.hpp"
 #include "tachy/geocom/geocom_instrument.hpp"
 #include "tachy/geocom/link_spec.hpp"
 #include "tachy/geometry/angles.hpp"
@@ -54,26 +55,6 @@ std::variant<sim::Scene, std::string> load_scene(const std::string& name_or_file
            error->message;
   }
   return std::get<sim::Scene>(std::move(scene));
-}
-
-/// Deadlines from the instrument's own timing: the longest slew (half a turn
-/// on both axes) or the slowest EDM mode, with a factor of two and a margin
-/// for link latency, so that only an instrument that stopped answering runs
-/// into them.
-OperationDeadlines deadlines_for(const sim::InstrumentProfile& profile) {
-  const auto to_timeout = [](double seconds) {
-    return std::chrono::duration_cast<hal::Timeout>(std::chrono::duration<double>(seconds));
-  };
-  constexpr double kMarginS = 3.0;
-  OperationDeadlines d;
-  d.move = to_timeout(2.0 * hal::slew_time_s(profile.servo, geometry::kPi, geometry::kPi) + kMarginS);
-  double slowest_shot_s = 0.0;
-  for (const auto mode : {hal::EdmMode::standard, hal::EdmMode::fast, hal::EdmMode::tracking, hal::EdmMode::average}) {
-    slowest_shot_s = std::max(slowest_shot_s, profile.edm.mode(mode).time_s);
-  }
-  d.measure = to_timeout(2.0 * slowest_shot_s + kMarginS);
-  d.query = to_timeout(2.0 * std::max(profile.timing.query_s, profile.timing.laser_s) + kMarginS);
-  return d;
 }
 
 /// Deadlines of the GeoCOM driver's operations: a query may use three
@@ -145,7 +126,7 @@ std::optional<std::string> Daemon::create_simulator(asio::io_context& io, const 
       sim_options.station = station;
     }
     config.servo = profile.servo;
-    config.deadlines = deadlines_for(profile);
+    config.deadlines = simulator_deadlines(profile);
     auto simulator = std::make_unique<sim::SimInstrument>(io.get_executor(), shared_scene, std::move(profile),
                                                           sim_options);
     daemon.sim_ = simulator.get();
@@ -184,6 +165,15 @@ std::variant<std::unique_ptr<Daemon>, std::string> Daemon::create(asio::io_conte
   for (const auto& diagnostic : daemon->journal_->open_diagnostics()) {
     log_warning("journal {}: line {}: {}", daemon->journal_->path().string(), diagnostic.line_number,
                 diagnostic.message);
+  }
+  if (daemon->journal_->open_diagnostics_dropped() > 0) {
+    log_warning("journal {}: {} more problems not listed", daemon->journal_->path().string(),
+                daemon->journal_->open_diagnostics_dropped());
+  }
+  if (daemon->journal_->last_id() >= core::kMaxJournalRecordId) {
+    log_warning("journal {}: every record id up to 2^53 - 1 is used: no measurement can be journalled; start a new "
+                "journal (--station-name or --journal)",
+                daemon->journal_->path().string());
   }
   controller_config.station = options.station_name;
 
