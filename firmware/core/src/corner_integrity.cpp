@@ -3,12 +3,16 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
 
 #include "tachy/geometry/line_fit.hpp"
+#include "tachy/geometry/line_geometry.hpp"
+#include "tachy/geometry/ray.hpp"
 #include "tachy/geometry/plane_fit.hpp"
 #include "tachy/geometry/spherical.hpp"
 
@@ -170,6 +174,20 @@ bool check_profile_agreement(Integrity& integrity, const Direction& crossing, co
       fmt::format("the line along the edge against the straight part of the profile across it, both extrapolated to "
                   "where the profile crosses the edge: two-sided normal test, {}",
                   alpha_text(alpha)));
+}
+
+std::optional<Eigen::Vector3d> cross_slope_shift(const Direction& target, std::span<const CornerObservation> line,
+                                                 std::span<const CornerObservation> profile,
+                                                 const Eigen::Vector3d& line_corner) {
+  auto along = geometry::fit_line(points_of(line));
+  auto across = geometry::fit_line(points_of(profile));
+  if (!along || !across) return std::nullopt;
+  const Eigen::Vector3d normal = along->line.direction.cross(across->line.direction);
+  if (!(normal.norm() > 1e-6)) return std::nullopt;
+  const geometry::Plane face{normal.normalized(), along->line.point};
+  auto hit = geometry::intersect_ray_plane(geometry::make_ray(Eigen::Vector3d::Zero(), unit_ray(target)), face);
+  if (!hit || hit->status != geometry::RayPlaneStatus::kHit) return std::nullopt;
+  return Eigen::Vector3d(hit->point - line_corner);
 }
 
 CornerFailure integrity_failure(const Integrity& integrity, CornerMethod method,

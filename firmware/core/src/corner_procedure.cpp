@@ -296,7 +296,7 @@ void CornerProcedure::plan_line_after_profile() {
     return;
   }
   const auto& line = ransac->fit.line;
-  const double walk_limit = std::max(kProfileSigmas * sigma_d, kRansacFloorM);
+  const double walk_limit = std::max(normal_two_sided_limit(options_.false_alarm_rate) * sigma_d, kRansacFloorM);
   // From the farthest inlier towards the edge: the straight part ends at the
   // first point off the line (a fillet's curve, a chamfer, a broken edge).
   std::size_t far = ransac->inliers.back();
@@ -478,6 +478,13 @@ void CornerProcedure::finish() {
   if (const auto quality = fit_quality(model, options_.target, readings, options_.sensor)) {
     if (options_.planarity_check) check_fit(integrity, *quality, alpha);
     apply_fit_quality(e, *quality, options_.target);
+  }
+  if (m == CornerMethod::robust_line && profile_straight_.size() >= 2) {
+    // The face's tilt across the edge, seen by the profile, as a Type B term
+    // (corner_integrity.hpp, cross_slope_shift).
+    if (const auto shift = cross_slope_shift(options_.target, readings, profile_straight_, e.point)) {
+      add_systematic(e, *shift);
+    }
   }
   if (m == CornerMethod::robust_line && face_ && profile_straight_.size() >= 2) {
     // Both lines extrapolated to the point of the edge where the profile

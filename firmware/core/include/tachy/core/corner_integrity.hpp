@@ -112,6 +112,20 @@ bool check_corner_not_behind_face(Integrity& integrity, const Direction& target,
 bool check_profile_agreement(Integrity& integrity, const Direction& crossing, const CornerEstimate& line,
                              const CornerEstimate& profile, double alpha);
 
+/// robust_line's cross-slope term: the line model (eqns. 5.3–5.7) takes the
+/// corner at the view ray's closest approach to the line, i.e. it takes the
+/// face between the line and the edge to contain the direction perpendicular
+/// to both the ray and the line. A face that tilts across the edge (an uneven
+/// face, a view that is oblique across the edge) moves the corner by that tilt
+/// times the line's distance from the edge. The profile's straight part
+/// measures the tilt: the corner on the plane through the line spanned by the
+/// line's and the profile's directions, minus `line_corner`, is that shift
+/// (instrument frame, metres). nullopt when either fit or the intersection is
+/// degenerate.
+std::optional<Eigen::Vector3d> cross_slope_shift(const Direction& target, std::span<const CornerObservation> line,
+                                                 std::span<const CornerObservation> profile,
+                                                 const Eigen::Vector3d& line_corner);
+
 /// The job failure of a failed verdict: the code of the first failed check in
 /// the order edge_*, depth_step_*, sigma0_ratio, profile_agreement,
 /// corner_behind_face; data
