@@ -163,6 +163,34 @@ bool check_corner_not_behind_face(Integrity& integrity, const Direction& target,
                          normal_one_sided_limit(alpha) * sigma, "m", basis);
 }
 
+bool check_probes_not_in_front(Integrity& integrity, CornerModel model, std::span<const CornerObservation> readings,
+                               std::span<const CornerObservation> probes, const SensorUncertainty& sensor,
+                               double alpha) {
+  const std::string basis = fmt::format(
+      "each probe's range against the fitted {} along the probe's ray: a rounded or worn edge only removes material, "
+      "so a probe may lie behind the model, not in front of it; largest standardized excess of the {} probes, "
+      "one-sided normal test, {} shared among them",
+      model == CornerModel::plane ? "plane" : "line", probes.size(), alpha_text(alpha));
+  double worst = -std::numeric_limits<double>::infinity();
+  for (const auto& probe : probes) {
+    const Direction ray{probe.hz_rad, probe.v_rad};
+    auto estimate = estimate_corner(model, ray, readings, sensor, 0.0);
+    const auto* e = std::get_if<CornerEstimate>(&estimate);
+    if (e == nullptr) {
+      worst = std::numeric_limits<double>::quiet_NaN();
+      break;
+    }
+    const Eigen::Vector3d r = unit_ray(ray);
+    const double model_sigma = std::sqrt(std::max(0.0, r.dot(e->covariance * r)));
+    const double sigma = floored(std::hypot(model_sigma, sensor.distance_sigma_m(probe.distance_m)));
+    worst = std::max(worst, (e->point.dot(r) - probe.distance_m) / sigma);
+  }
+  if (probes.empty()) worst = std::numeric_limits<double>::quiet_NaN();
+  const double shared = alpha / static_cast<double>(std::max<std::size_t>(probes.size(), 1));
+  return integrity.check("probes_not_in_front", worst, CheckBound::at_most, normal_one_sided_limit(shared), "",
+                         basis);
+}
+
 bool check_profile_agreement(Integrity& integrity, const Direction& crossing, const CornerEstimate& line,
                              const CornerEstimate& profile, double alpha) {
   const Eigen::Vector3d r = unit_ray(crossing);
@@ -228,7 +256,7 @@ CornerFailure integrity_failure(const Integrity& integrity, CornerMethod method,
     advice =
         "the line along the edge and the profile across it give different corners: the face next to the corner is "
         "not one plane (facets, a rounded edge); use robust_plane, or support directions on one flat part";
-  } else if (first_with("corner_behind_face")) {
+  } else if (first_with("corner_behind_face") || first_with("probes_not_in_front")) {
     code = "face_mismatch";
     advice =
         "the fitted support surface lies behind the face next to the corner (support along a rounded edge, or on "

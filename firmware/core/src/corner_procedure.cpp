@@ -498,6 +498,7 @@ void CornerProcedure::finish() {
   }
   if (!point_method && probes.size() == 3) {
     check_corner_not_behind_face(integrity, options_.target, e, probes, options_.sensor, alpha);
+    check_probes_not_in_front(integrity, model, readings, probes, options_.sensor, alpha);
   }
 
   CornerResult result;

@@ -102,6 +102,21 @@ bool check_corner_not_behind_face(Integrity& integrity, const Direction& target,
                                   std::span<const CornerObservation> probes, const SensorUncertainty& sensor,
                                   double alpha);
 
+/// probes_not_in_front (face_mismatch): each probe shot's range against the
+/// fitted line or plane along the probe's own ray (plane: the ray–plane
+/// intersection; line: the ray's closest approach to the line, as for the
+/// corner). A rounded or worn edge only removes material, so the probes next
+/// to the corner may lie behind the model's surface, never in front of it; a
+/// model fitted behind the face (a support line along a rounded edge, support
+/// on another surface) fails. Value: the largest standardized excess
+/// (t_model − d_probe)/sqrt(σ_model² + σ_d²) of the three; limit: the
+/// one-sided normal limit at alpha/3 (Bonferroni over the probes). Unlike
+/// corner_behind_face it does not extrapolate the probes' plane to the corner,
+/// so its σ is the single shot's, not 3× that.
+bool check_probes_not_in_front(Integrity& integrity, CornerModel model, std::span<const CornerObservation> readings,
+                               std::span<const CornerObservation> probes, const SensorUncertainty& sensor,
+                               double alpha);
+
 /// profile_agreement (surface_not_planar): robust_line's line along the edge
 /// and the straight part of its profile across the edge, both extrapolated to
 /// the edge point where the profile crosses it (`crossing`: that point's
