@@ -145,3 +145,66 @@ TEST_CASE("profile_agreement passes two lines of one plane and refuses a profile
   CHECK(failure.code == "surface_not_planar");
   CHECK(failure.data["advice"].get<std::string>().find("robust_plane") != std::string::npos);
 }
+
+namespace {
+
+/// Readings along a line on the surface y = 10 + tilt·z (+ `behind`), x from -5 mm to -75 mm at height z.
+std::vector<CornerObservation> line_readings(double z, double tilt, double behind) {
+  std::vector<CornerObservation> out;
+  for (int k = 0; k < 8; ++k) {
+    const double x = -0.005 - 0.01 * k;
+    out.push_back(reading_of({x, 10.0 + tilt * z + behind, z}));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("probes_not_in_front passes a model on the face or in front of the probes and refuses one behind them") {
+  const auto on_face = line_readings(-0.0025, 0.0, 0.0);
+  core::Integrity good;
+  CHECK(core::check_probes_not_in_front(good, core::CornerModel::line, on_face, wall_probes(), kSensor, kAlpha));
+  CHECK(good.find("probes_not_in_front")->limit == doctest::Approx(core::normal_one_sided_limit(kAlpha / 3)));
+  // Probes 3 mm behind a model fitted on the flat part (inside a rounded edge): material removed, passes.
+  std::vector<CornerObservation> rounded_probes;
+  for (const auto& p : wall_probes()) rounded_probes.push_back({p.hz_rad, p.v_rad, p.distance_m + 3e-3});
+  core::Integrity removed;
+  CHECK(core::check_probes_not_in_front(removed, core::CornerModel::line, on_face, rounded_probes, kSensor, kAlpha));
+  // A support line along a 30 mm rounded edge, 18 mm behind the face the probes see.
+  core::Integrity behind;
+  CHECK_FALSE(core::check_probes_not_in_front(behind, core::CornerModel::line, line_readings(-0.0025, 0.0, 0.018),
+                                              wall_probes(), kSensor, kAlpha));
+  CHECK(behind.find("probes_not_in_front")->value > 18e-3 / 0.8e-3);
+  const auto failure = core::integrity_failure(behind, core::CornerMethod::support_line, nullptr);
+  CHECK(failure.code == "face_mismatch");
+  // The plane model: support on the wall passes.
+  std::vector<CornerObservation> plane = line_readings(-0.01, 0.0, 0.0);
+  for (const auto& r : line_readings(-0.05, 0.0, 0.0)) plane.push_back(r);
+  core::Integrity flat;
+  CHECK(core::check_probes_not_in_front(flat, core::CornerModel::plane, plane, wall_probes(), kSensor, kAlpha));
+}
+
+TEST_CASE("cross_slope_shift is nil on one plane and the tilt times the line's offset on a face tilted across the edge") {
+  const Direction target{0.0, std::numbers::pi / 2};
+  // A profile across the horizontal edge at x = -5 mm, z from -5 mm to -75 mm.
+  const auto profile = [](double tilt) {
+    std::vector<CornerObservation> out;
+    for (int k = 0; k < 8; ++k) {
+      const double z = -0.005 - 0.01 * k;
+      out.push_back(reading_of({-0.005, 10.0 + tilt * z, z}));
+    }
+    return out;
+  };
+  const Eigen::Vector3d line_corner_flat{0.0, 10.0, 0.0};
+  const auto flat = core::cross_slope_shift(target, line_readings(-0.03, 0.0, 0.0), profile(0.0), line_corner_flat);
+  REQUIRE(flat.has_value());
+  CHECK(flat->norm() < 1e-9);
+  // y = 10 + 0.2 z: the line 30 mm below the edge lies 6 mm nearer; its closest
+  // approach to the view ray is at y = 9.994, the face meets the ray at 10.
+  const double tilt = 0.2;
+  const Eigen::Vector3d line_corner{0.0, 10.0 - tilt * 0.03, 0.0};
+  const auto tilted = core::cross_slope_shift(target, line_readings(-0.03, tilt, 0.0), profile(tilt), line_corner);
+  REQUIRE(tilted.has_value());
+  CHECK(tilted->y() == doctest::Approx(tilt * 0.03).epsilon(1e-6));
+  CHECK(std::abs(tilted->x()) + std::abs(tilted->z()) < 1e-9);
+}

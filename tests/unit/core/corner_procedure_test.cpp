@@ -114,12 +114,13 @@ TEST_CASE("robust line finds the straight part beyond a fillet that fools the pl
     return r - std::sqrt(std::max(r * r - q * q, 0.0));  // q = r: with an FMA (aarch64) r·r − q·q can come out just below 0
   };
   // The plain line lies behind the face its probes saw next to the corner:
-  // refused (corner_integrity.hpp, corner_behind_face), its estimate withheld.
+  // refused (corner_integrity.hpp, corner_behind_face, and the probes lie in
+  // front of the line: probes_not_in_front), its estimate withheld.
   const auto plain = corner_test::run(corner_test::options_for(CornerMethod::support_line, w), w);
   REQUIRE(std::holds_alternative<core::CornerFailure>(plain));
   const auto& refusal = std::get<core::CornerFailure>(plain);
   CHECK(refusal.code == "face_mismatch");
-  CHECK(refusal.data["failed"] == nlohmann::json::array({"corner_behind_face"}));
+  CHECK(refusal.data["failed"] == nlohmann::json::array({"corner_behind_face", "probes_not_in_front"}));
   REQUIRE(refusal.withheld != nullptr);
   CHECK((refusal.withheld->point - w.ip()).norm() > 5e-3);
   const double robust = error_of(corner_test::run(corner_test::options_for(CornerMethod::robust_line, w), w), w);
