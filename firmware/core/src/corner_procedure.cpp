@@ -22,9 +22,6 @@ namespace {
 /// still groups points of one face despite rounding.
 constexpr double kRansacSigmas = 3.0;
 constexpr double kRansacFloorM = 0.2e-3;
-/// robust_line's profile: the straight part of the face starts where the
-/// residuals of the profile's line stay within 2 σ_d (floor as above).
-constexpr double kProfileSigmas = 2.0;
 /// A robust fit needs at least this fraction of its shots to agree; a fillet
 /// leaves about 45 % of the neighbourhood flat, an uneven face one or two
 /// triangles — both above it; scattered shots are not a surface.
@@ -296,6 +293,10 @@ void CornerProcedure::plan_line_after_profile() {
     return;
   }
   const auto& line = ransac->fit.line;
+  // The straight part of the face starts where the residuals of the profile's
+  // line stay within the two-sided normal limit at the false-alarm rate (floor
+  // as RANSAC's): a tighter band stops the walk on noise alone and sends the
+  // line far from the edge, where the face's tilt across it moves the corner.
   const double walk_limit = std::max(normal_two_sided_limit(options_.false_alarm_rate) * sigma_d, kRansacFloorM);
   // From the farthest inlier towards the edge: the straight part ends at the
   // first point off the line (a fillet's curve, a chamfer, a broken edge).

@@ -24,12 +24,18 @@
 //    One-sided.
 //  - profile_agreement (surface_not_planar): robust_line's line along the
 //    edge and its profile across it must give the same corner. Two-sided.
+//  - probes_not_in_front (face_mismatch): every probe's range against the
+//    fitted line or plane along the probe's own ray; like corner_behind_face
+//    a model may lie in front of the probes (material removed), not behind
+//    them, but nothing is extrapolated to the corner. One-sided, alpha shared
+//    among the probes.
 //
 // Covariance terms for a fit (JCGM 100:2008): the a-posteriori variance
 // factor σ₀²/σ² scales the propagated covariance when it exceeds 1, and the
 // residual variance beyond the noise (the surface's relief about the fitted
 // plane or line, which does not average down at the corner) enters as a
-// Type B term along the view ray.
+// Type B term along the view ray; for robust_line so does the face's tilt
+// across the edge that its profile sees (cross_slope_shift).
 //
 // Frames and units as corner_method.hpp: instrument frame, metres, radians.
 #pragma once
@@ -143,7 +149,7 @@ std::optional<Eigen::Vector3d> cross_slope_shift(const Direction& target, std::s
 
 /// The job failure of a failed verdict: the code of the first failed check in
 /// the order edge_*, depth_step_*, sigma0_ratio, profile_agreement,
-/// corner_behind_face; data
+/// corner_behind_face / probes_not_in_front; data
 /// {"integrity", "failed", "advice"}; `withheld` the estimate not reported.
 CornerFailure integrity_failure(const Integrity& integrity, CornerMethod method,
                                 std::shared_ptr<const CornerResult> withheld);
