@@ -258,9 +258,13 @@ CornerFailure integrity_failure(const Integrity& integrity, CornerMethod method,
         "not one plane (facets, a rounded edge); use robust_plane, or support directions on one flat part";
   } else if (first_with("corner_behind_face") || first_with("probes_not_in_front")) {
     code = "face_mismatch";
-    advice =
-        "the fitted support surface lies behind the face next to the corner (support along a rounded edge, or on "
-        "another surface): use robust_line or robust_plane, or support directions on the corner's own flat face";
+    advice = std::string(
+                 "the fitted support surface lies behind the face next to the corner (support along a rounded edge, "
+                 "on a facet tilting across the edge, or on another surface): use ") +
+             (method == CornerMethod::robust_line    ? "robust_plane"
+              : method == CornerMethod::robust_plane ? "a smaller neighbourhood_radius_m"
+                                                     : "robust_line or robust_plane") +
+             ", or support directions on the corner's own flat face";
   }
   nlohmann::json failed = nlohmann::json::array();
   for (const auto* c : failures) failed.push_back(c->name);

@@ -177,6 +177,10 @@ TEST_CASE("probes_not_in_front passes a model on the face or in front of the pro
   CHECK(behind.find("probes_not_in_front")->value > 18e-3 / 0.8e-3);
   const auto failure = core::integrity_failure(behind, core::CornerMethod::support_line, nullptr);
   CHECK(failure.code == "face_mismatch");
+  CHECK(failure.data["advice"].get<std::string>().find("robust_line or robust_plane") != std::string::npos);
+  // robust_line is not sent back to itself.
+  const auto robust = core::integrity_failure(behind, core::CornerMethod::robust_line, nullptr);
+  CHECK(robust.data["advice"].get<std::string>().find("use robust_plane") != std::string::npos);
   // The plane model: support on the wall passes.
   std::vector<CornerObservation> plane = line_readings(-0.01, 0.0, 0.0);
   for (const auto& r : line_readings(-0.05, 0.0, 0.0)) plane.push_back(r);
