@@ -22,9 +22,6 @@ namespace {
 /// still groups points of one face despite rounding.
 constexpr double kRansacSigmas = 3.0;
 constexpr double kRansacFloorM = 0.2e-3;
-/// robust_line's profile: the straight part of the face starts where the
-/// residuals of the profile's line stay within 2 σ_d (floor as above).
-constexpr double kProfileSigmas = 2.0;
 /// A robust fit needs at least this fraction of its shots to agree; a fillet
 /// leaves about 45 % of the neighbourhood flat, an uneven face one or two
 /// triangles — both above it; scattered shots are not a surface.
@@ -296,7 +293,11 @@ void CornerProcedure::plan_line_after_profile() {
     return;
   }
   const auto& line = ransac->fit.line;
-  const double walk_limit = std::max(kProfileSigmas * sigma_d, kRansacFloorM);
+  // The straight part of the face starts where the residuals of the profile's
+  // line stay within the two-sided normal limit at the false-alarm rate (floor
+  // as RANSAC's): a tighter band stops the walk on noise alone and sends the
+  // line far from the edge, where the face's tilt across it moves the corner.
+  const double walk_limit = std::max(normal_two_sided_limit(options_.false_alarm_rate) * sigma_d, kRansacFloorM);
   // From the farthest inlier towards the edge: the straight part ends at the
   // first point off the line (a fillet's curve, a chamfer, a broken edge).
   std::size_t far = ransac->inliers.back();
@@ -479,6 +480,13 @@ void CornerProcedure::finish() {
     if (options_.planarity_check) check_fit(integrity, *quality, alpha);
     apply_fit_quality(e, *quality, options_.target);
   }
+  if (m == CornerMethod::robust_line && profile_straight_.size() >= 2) {
+    // The face's tilt across the edge, seen by the profile, as a Type B term
+    // (corner_integrity.hpp, cross_slope_shift).
+    if (const auto shift = cross_slope_shift(options_.target, readings, profile_straight_, e.point)) {
+      add_systematic(e, *shift);
+    }
+  }
   if (m == CornerMethod::robust_line && face_ && profile_straight_.size() >= 2) {
     // Both lines extrapolated to the point of the edge where the profile
     // crosses it: on one plane they meet there.
@@ -491,6 +499,7 @@ void CornerProcedure::finish() {
   }
   if (!point_method && probes.size() == 3) {
     check_corner_not_behind_face(integrity, options_.target, e, probes, options_.sensor, alpha);
+    check_probes_not_in_front(integrity, model, readings, probes, options_.sensor, alpha);
   }
 
   CornerResult result;

@@ -24,12 +24,18 @@
 //    One-sided.
 //  - profile_agreement (surface_not_planar): robust_line's line along the
 //    edge and its profile across it must give the same corner. Two-sided.
+//  - probes_not_in_front (face_mismatch): every probe's range against the
+//    fitted line or plane along the probe's own ray; like corner_behind_face
+//    a model may lie in front of the probes (material removed), not behind
+//    them, but nothing is extrapolated to the corner. One-sided, alpha shared
+//    among the probes.
 //
 // Covariance terms for a fit (JCGM 100:2008): the a-posteriori variance
 // factor σ₀²/σ² scales the propagated covariance when it exceeds 1, and the
 // residual variance beyond the noise (the surface's relief about the fitted
 // plane or line, which does not average down at the corner) enters as a
-// Type B term along the view ray.
+// Type B term along the view ray; for robust_line so does the face's tilt
+// across the edge that its profile sees (cross_slope_shift).
 //
 // Frames and units as corner_method.hpp: instrument frame, metres, radians.
 #pragma once
@@ -102,6 +108,21 @@ bool check_corner_not_behind_face(Integrity& integrity, const Direction& target,
                                   std::span<const CornerObservation> probes, const SensorUncertainty& sensor,
                                   double alpha);
 
+/// probes_not_in_front (face_mismatch): each probe shot's range against the
+/// fitted line or plane along the probe's own ray (plane: the ray–plane
+/// intersection; line: the ray's closest approach to the line, as for the
+/// corner). A rounded or worn edge only removes material, so the probes next
+/// to the corner may lie behind the model's surface, never in front of it; a
+/// model fitted behind the face (a support line along a rounded edge, support
+/// on another surface) fails. Value: the largest standardized excess
+/// (t_model − d_probe)/sqrt(σ_model² + σ_d²) of the three; limit: the
+/// one-sided normal limit at alpha/3 (Bonferroni over the probes). Unlike
+/// corner_behind_face it does not extrapolate the probes' plane to the corner,
+/// so its σ is the single shot's, not 3× that.
+bool check_probes_not_in_front(Integrity& integrity, CornerModel model, std::span<const CornerObservation> readings,
+                               std::span<const CornerObservation> probes, const SensorUncertainty& sensor,
+                               double alpha);
+
 /// profile_agreement (surface_not_planar): robust_line's line along the edge
 /// and the straight part of its profile across the edge, both extrapolated to
 /// the edge point where the profile crosses it (`crossing`: that point's
@@ -112,9 +133,23 @@ bool check_corner_not_behind_face(Integrity& integrity, const Direction& target,
 bool check_profile_agreement(Integrity& integrity, const Direction& crossing, const CornerEstimate& line,
                              const CornerEstimate& profile, double alpha);
 
+/// robust_line's cross-slope term: the line model (eqns. 5.3–5.7) takes the
+/// corner at the view ray's closest approach to the line, i.e. it takes the
+/// face between the line and the edge to contain the direction perpendicular
+/// to both the ray and the line. A face that tilts across the edge (an uneven
+/// face, a view that is oblique across the edge) moves the corner by that tilt
+/// times the line's distance from the edge. The profile's straight part
+/// measures the tilt: the corner on the plane through the line spanned by the
+/// line's and the profile's directions, minus `line_corner`, is that shift
+/// (instrument frame, metres). nullopt when either fit or the intersection is
+/// degenerate.
+std::optional<Eigen::Vector3d> cross_slope_shift(const Direction& target, std::span<const CornerObservation> line,
+                                                 std::span<const CornerObservation> profile,
+                                                 const Eigen::Vector3d& line_corner);
+
 /// The job failure of a failed verdict: the code of the first failed check in
 /// the order edge_*, depth_step_*, sigma0_ratio, profile_agreement,
-/// corner_behind_face; data
+/// corner_behind_face / probes_not_in_front; data
 /// {"integrity", "failed", "advice"}; `withheld` the estimate not reported.
 CornerFailure integrity_failure(const Integrity& integrity, CornerMethod method,
                                 std::shared_ptr<const CornerResult> withheld);
