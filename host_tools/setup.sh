@@ -22,6 +22,7 @@ packages=(
   libstb-dev                     # PNG writer for camera images (used header-only)
   netcat-openbsd                 # the README's terminal-scripting example
   jq                             # JSON on the command line: the demo reads tachyctl --json with it
+  python3                        # the Python client's tests (host_tools/python, stdlib only)
 )
 for option in "$@"; do
   case $option in

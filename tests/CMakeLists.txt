@@ -128,3 +128,17 @@ if(NOT CMAKE_CROSSCOMPILING)
   set_tests_properties("host_tools/tachy_lab: link-soak short" PROPERTIES
       PASS_REGULAR_EXPRESSION "link soak: PASS" TIMEOUT 120)
 endif()
+
+# The Python client (host_tools/python) against the real tachyd on the
+# simulator: its tests, and docs/python.md's session script as written.
+# Host only: the tests start tachyd as a child process.
+if(NOT CMAKE_CROSSCOMPILING)
+  find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter)
+  foreach(module test_client test_example)
+    add_test(NAME "host_tools/python: ${module}"
+             COMMAND Python3::Interpreter -m unittest -v ${module}
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/host_tools/python/tests)
+    set_tests_properties("host_tools/python: ${module}" PROPERTIES TIMEOUT 300
+        ENVIRONMENT "TACHY_TACHYD=$<TARGET_FILE:tachyd>;TACHY_LAB=$<TARGET_FILE:tachy-lab>;PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()
