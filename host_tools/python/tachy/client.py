@@ -122,7 +122,7 @@ class Client(Connection):
         return Subscription(self, topics, added)
 
     def unsubscribe(self, *topics: str) -> None:
-        """events.unsubscribe (the progress topic stays while jobs are waited for)."""
+        """events.unsubscribe (a later job subscribes to progress again)."""
         if topics:
             self.call("events.unsubscribe", {"topics": list(topics)})
             self._topics.difference_update(topics)

@@ -137,15 +137,17 @@ class Connection:
                 return event
         deadline = None if timeout_s is None else time.monotonic() + timeout_s
         seen = len(self._events)
-        while self._read_message(deadline):
+        while True:
+            discarded = self.events_discarded
+            if not self._read_message(deadline):
+                return None
+            seen = max(0, seen - (self.events_discarded - discarded))  # the queue's oldest went
             while seen < len(self._events):
                 event = self._events[seen]
                 if accept is None or accept(event):
                     del self._events[seen]
                     return event
                 seen += 1
-            seen = min(seen, len(self._events))
-        return None
 
     # -- wire --------------------------------------------------------------
     def _send(self, message: JsonObject) -> None:

@@ -140,6 +140,15 @@ class SessionTest(unittest.TestCase):
         answer = t.call("events.subscribe", {"topics": ["state"]})
         self.assertNotIn("measurements", answer["topics"])  # the subscription's end unsubscribed it
 
+    def test_jobs_keep_their_progress_events_when_a_subscription_ends(self) -> None:
+        t = self.connect()
+        with t.subscribe("progress", "state") as sub:
+            self.assertEqual(sub.topics, ["progress", "state"])
+            t.scan_circle(0.05, 3)  # waits on the subscription's progress topic
+        seen: List[Dict[str, Any]] = []
+        t.scan_circle(0.05, 3, progress=seen.append, poll_interval_s=30)
+        self.assertTrue(all("eta_s" in s for s in seen))  # every status came as an event, none polled
+
     def test_cad_upload_goes_in_chunks(self) -> None:
         lab = os.environ.get("TACHY_LAB", str(REPO / "build" / "release" / "bin" / "tachy-lab"))
         with tempfile.TemporaryDirectory() as folder:
