@@ -44,3 +44,7 @@ endif()
 if(TACHY_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
+# Install rules and the Debian package (README.md, "Installing").
+if(NOT TACHY_FUZZ)
+  add_subdirectory(packaging)
+endif()
