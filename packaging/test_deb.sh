@@ -32,6 +32,18 @@ dpkg-deb --field "$deb" Package Version Architecture Depends
 dpkg-deb --ctrl-tarfile "$deb" | tar -t | grep -qx './conffiles' || fail "no conffiles"
 dpkg-deb --ctrl-tarfile "$deb" | tar -xO ./conffiles | grep -qx /etc/tachy/tachyd.conf || fail "tachyd.conf is not a conffile"
 
+echo "== maintainer scripts"
+mkdir -p "$work/control" "$work/stubs"
+dpkg-deb -e "$deb" "$work/control"
+for script in postinst prerm postrm; do sh -n "$work/control/$script" || fail "$script: syntax"; done
+# postinst with the programs it calls replaced by stubs that record their arguments.
+for stub in systemd-sysusers systemctl adduser; do
+  printf '#!/bin/sh\necho "%s $*" >>"%s"\n' "$stub" "$work/calls" >"$work/stubs/$stub"
+  chmod +x "$work/stubs/$stub"
+done
+PATH=$work/stubs:$PATH sh "$work/control/postinst" configure || fail "postinst configure"
+grep -qx "systemd-sysusers tachy.conf" "$work/calls" || fail "postinst did not create the user: $(cat "$work/calls")"
+
 echo "== unpack into a fresh root"
 root=$work/root
 dpkg-deb -x "$deb" "$root"
@@ -42,6 +54,12 @@ for f in usr/bin/tachyd usr/bin/tachyctl usr/bin/tachy-lab usr/bin/tachy-geocom-
          usr/lib/python3/dist-packages/tachy/__init__.py usr/share/doc/tachy/PROTOCOL.md; do
   [[ -e $root/$f ]] || fail "the package lacks /$f"
 done
+
+if command -v systemd-sysusers >/dev/null; then
+  systemd-sysusers --dry-run --root="$root" "$root/usr/lib/sysusers.d/tachy.conf" >"$work/sysusers.log" 2>&1 ||
+    { cat "$work/sysusers.log"; fail "sysusers.d entry"; }
+  grep -q "Creating user 'tachy'" "$work/sysusers.log" || fail "sysusers.d creates no user tachy"
+fi
 
 echo "== tachyd --version"
 installed_version=$("$root/usr/bin/tachyd" --version)
