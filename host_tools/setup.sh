@@ -23,6 +23,7 @@ packages=(
   netcat-openbsd                 # the README's terminal-scripting example
   jq                             # JSON on the command line: the demo reads tachyctl --json with it
   python3                        # the Python client's tests (host_tools/python, stdlib only)
+  mypy                           # type check of the Python client (its tests run mypy --strict)
   help2man                       # man pages from the programs' --help (packaging/)
 )
 for option in "$@"; do

@@ -141,4 +141,17 @@ if(NOT CMAKE_CROSSCOMPILING)
     set_tests_properties("host_tools/python: ${module}" PROPERTIES TIMEOUT 300
         ENVIRONMENT "TACHY_TACHYD=$<TARGET_FILE:tachyd>;TACHY_LAB=$<TARGET_FILE:tachy-lab>;PYTHONDONTWRITEBYTECODE=1")
   endforeach()
+  # The package is typed: its annotations are checked, for the oldest Python
+  # it supports. Without mypy the test fails and says where it comes from.
+  find_program(TACHY_MYPY mypy)
+  if(TACHY_MYPY)
+    set(mypy_command ${TACHY_MYPY} --strict --python-version 3.9 --cache-dir ${CMAKE_CURRENT_BINARY_DIR}/mypy_cache
+                     tachy tests)
+  else()
+    set(mypy_command sh -c "echo 'mypy not found: host_tools/setup.sh installs mypy'; exit 1")
+  endif()
+  add_test(NAME "host_tools/python: mypy --strict" COMMAND ${mypy_command}
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/host_tools/python)
+  set_tests_properties("host_tools/python: mypy --strict" PROPERTIES TIMEOUT 300
+                       PASS_REGULAR_EXPRESSION "^Success: no issues found")
 endif()

@@ -12,7 +12,7 @@ from __future__ import annotations
 import base64
 import json
 import os
-from typing import Any, Iterable, Iterator, List, Mapping, Optional, Sequence, Set, Tuple, Union
+from typing import Any, Iterable, Iterator, List, Literal, Mapping, Optional, Sequence, Set, Tuple, Union, overload
 
 from .connection import DEFAULT_ADDRESS, DEFAULT_TIMEOUT_S, Connection, Event, JsonObject
 from .jobs import ProgressCallback, job_result, raise_unless_done, wait_for_job
@@ -96,11 +96,11 @@ class Client(Connection):
 
     def version(self) -> JsonObject:
         """system.version: ``{version, protocol}``."""
-        return self.call("system.version")
+        return self.call_object("system.version")
 
     def status(self) -> JsonObject:
         """system.status."""
-        return self.call("system.status")
+        return self.call_object("system.status")
 
     def acquire(self) -> None:
         """control.acquire (once per connection; the workflows below call it)."""
@@ -134,7 +134,7 @@ class Client(Connection):
         if "progress" not in self._topics:
             self.call("events.subscribe", {"topics": ["progress"]})
             self._topics.add("progress")
-        return int(self.call(method, params)["job_id"])
+        return int(self.call_object(method, params)["job_id"])
 
     def wait_for_job(self, job_id: int, *, progress: Optional[ProgressCallback] = None,
                      timeout_s: Optional[float] = None, poll_interval_s: float = 1.0) -> JsonObject:
@@ -157,21 +157,21 @@ class Client(Connection):
     # -- instrument -------------------------------------------------------------
     def angles(self) -> JsonObject:
         """instrument.angles: ``{hz, v}`` rad."""
-        return self.call("instrument.angles")
+        return self.call_object("instrument.angles")
 
     def move(self, hz: float, v: float) -> JsonObject:
         """instrument.move to (hz, v) rad, face I (v in [0, π])."""
         self.acquire()
-        return self.call("instrument.move", {"hz": hz, "v": v})
+        return self.call_object("instrument.move", {"hz": hz, "v": v})
 
     def measure(self, mode: Optional[str] = None) -> JsonObject:
         """instrument.measure: one journalled shot, a measurement object (PROTOCOL.md §4.3)."""
         self.acquire()
-        return self.call("instrument.measure", _given(mode=mode))
+        return self.call_object("instrument.measure", _given(mode=mode))
 
     def stop(self) -> JsonObject:
         """instrument.stop (needs no control)."""
-        return self.call("instrument.stop")
+        return self.call_object("instrument.stop")
 
     # -- scans ------------------------------------------------------------------
     def scan_circle(self, radius_rad: float, points: int, *, center: Optional[Direction] = None,
@@ -210,7 +210,7 @@ class Client(Connection):
     def cad_load(self, path: str, **options: Any) -> JsonObject:
         """cad.load of a mesh file on the controller (``unit_scale``, ``up_axis``, ``format``)."""
         self.acquire()
-        return self.call("cad.load", _given(path=path, **options))
+        return self.call_object("cad.load", _given(path=path, **options))
 
     def cad_upload(self, mesh: Union[str, "os.PathLike[str]", bytes], *, format: Optional[str] = None,
                    chunk_bytes: int = CAD_UPLOAD_CHUNK_BYTES, **options: Any) -> JsonObject:
@@ -235,14 +235,14 @@ class Client(Connection):
                             more=more, upload_id=upload_id)
             if not more:
                 params.update(_given(**options))
-            answer = self.call("cad.upload", params)
+            answer = self.call_object("cad.upload", params)
             if not more:
                 return answer
             upload_id = int(answer["upload_id"])
 
     def cad_info(self, polygons: Optional[int] = None) -> JsonObject:
         """cad.info: the loaded model and (the first ``polygons`` of) its polygons."""
-        return self.call("cad.info", _given(polygons=polygons))
+        return self.call_object("cad.info", _given(polygons=polygons))
 
     def register_points(self, pairs: Iterable[Tuple[Direction, Sequence[float]]], **options: Any) -> JsonObject:
         """register.points from (direction, CAD point [x, y, z]) pairs (``dof``, ``mode``); the job's result."""
@@ -262,9 +262,15 @@ class Client(Connection):
 
     def station(self) -> JsonObject:
         """station.get: the station pose in the CAD frame, when registered."""
-        return self.call("station.get")
+        return self.call_object("station.get")
 
     # -- journal --------------------------------------------------------------
+    @overload
+    def journal_export(self, format: Literal["csv"] = "csv", *, from_id: int = 1) -> str: ...
+
+    @overload
+    def journal_export(self, format: Literal["json"], *, from_id: int = 1) -> List[JsonObject]: ...
+
     def journal_export(self, format: str = "csv", *, from_id: int = 1) -> Union[str, List[JsonObject]]:
         """journal.export, every page: one CSV document (header once, CRLF line
         ends) or the list of record objects (``format="json"``)."""
@@ -272,7 +278,7 @@ class Client(Connection):
         records: List[JsonObject] = []
         next_from: Optional[int] = from_id
         while next_from is not None:
-            page = self.call("journal.export", {"format": format, "from_id": next_from})
+            page = self.call_object("journal.export", {"format": format, "from_id": next_from})
             if format == "json":
                 records.extend(json.loads(page["data"]))
             elif not csv_text:
@@ -282,14 +288,15 @@ class Client(Connection):
             next_from = page["next_from_id"]
         return records if format == "json" else csv_text
 
-    def journal_export_to(self, path: Union[str, "os.PathLike[str]"], format: str = "csv", *,
+    def journal_export_to(self, path: Union[str, "os.PathLike[str]"], format: Literal["csv", "json"] = "csv", *,
                           from_id: int = 1) -> int:
         """Writes journal_export's document to ``path``; returns the number of records."""
-        exported = self.journal_export(format, from_id=from_id)
-        if isinstance(exported, str):
-            with open(path, "w", encoding="utf-8", newline="") as f:
-                f.write(exported)
-            return max(0, exported.count("\r\n") - 1)
-        with open(path, "w", encoding="utf-8") as f:
-            json.dump(exported, f, indent=1)
-        return len(exported)
+        if format == "json":
+            records = self.journal_export("json", from_id=from_id)
+            with open(path, "w", encoding="utf-8") as f:
+                json.dump(records, f, indent=1)
+            return len(records)
+        csv_text = self.journal_export("csv", from_id=from_id)
+        with open(path, "w", encoding="utf-8", newline="") as f:
+            f.write(csv_text)
+        return max(0, csv_text.count("\r\n") - 1)

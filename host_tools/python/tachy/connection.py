@@ -12,11 +12,12 @@ import collections
 import json
 import socket
 import time
-from typing import Any, Callable, Deque, Dict, Optional, Tuple
+from typing import Any, Callable, Deque, Dict, Optional, Tuple, TypeVar
 
 from .errors import RpcError, TransportError
 
 JsonObject = Dict[str, Any]
+Self = TypeVar("Self", bound="Connection")
 
 DEFAULT_ADDRESS = "127.0.0.1:7870"
 DEFAULT_TIMEOUT_S = 120.0
@@ -98,7 +99,7 @@ class Connection:
         except OSError:
             pass
 
-    def __enter__(self) -> "Connection":
+    def __enter__(self: Self) -> Self:
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -125,6 +126,14 @@ class Connection:
             error = answer["error"]
             raise RpcError(method, int(error.get("code", 0)), str(error.get("message", "")), error.get("data"))
         return answer.get("result")
+
+    def call_object(self, method: str, params: Optional[JsonObject] = None, *,
+                    timeout_s: Optional[float] = None) -> JsonObject:
+        """``call`` for the methods whose result is an object (all but a few)."""
+        result = self.call(method, params, timeout_s=timeout_s)
+        if not isinstance(result, dict):
+            raise TransportError(f"{method}: expected an object as the result, got {type(result).__name__}")
+        return result
 
     def next_event(self, timeout_s: Optional[float] = None,
                    accept: Optional[Callable[[Event], bool]] = None) -> Optional[Event]:

@@ -36,7 +36,7 @@ def wait_for_job(connection: Connection, job_id: int, *, progress: Optional[Prog
     while True:
         wait_s = poll_interval_s if deadline is None else max(0.0, min(poll_interval_s, deadline - time.monotonic()))
         event = connection.next_event(wait_s, ours)
-        status = event.params if event is not None else connection.call("job.status", {"job_id": job_id})
+        status = event.params if event is not None else connection.call_object("job.status", {"job_id": job_id})
         if progress is not None:
             progress(status)
         if status.get("state") in FINAL_STATES:
@@ -51,9 +51,9 @@ def job_result(connection: Connection, job_id: int, *, page_limit: Optional[int]
     params: JsonObject = {"job_id": job_id}
     if page_limit is not None:
         params["limit"] = page_limit
-    result: JsonObject = connection.call("job.result", params)
+    result = connection.call_object("job.result", params)
     while isinstance(result.get("next_offset"), int):
-        page = connection.call("job.result", {**params, "offset": result["next_offset"]})
+        page = connection.call_object("job.result", {**params, "offset": result["next_offset"]})
         result["points"].extend(page.get("points", []))
         result.pop("next_offset")
         if "next_offset" in page:

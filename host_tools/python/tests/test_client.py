@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import json
 import math
 import os
 import socket
@@ -78,18 +79,18 @@ class SessionTest(unittest.TestCase):
         self.assertEqual(shots[1]["mode"], "fast")
         self.assertGreater(shots[0]["d"], 1.0)
         records = t.journal_export("json")
-        self.assertIsInstance(records, list)
         by_id = {r["id"]: r for r in records}
         for shot in shots:
             self.assertAlmostEqual(by_id[shot["id"]]["distance_m"], shot["d"], places=9)
         csv_text = t.journal_export("csv")
-        assert isinstance(csv_text, str)
         lines = csv_text.split("\r\n")
         self.assertTrue(lines[0].startswith("id,x_e,y_n,z_h"))
         self.assertEqual(sum(line.startswith("id,") for line in lines), 1)
         self.assertEqual(len([line for line in lines[1:] if line]), len(records))
         with tempfile.TemporaryDirectory() as folder:
             self.assertEqual(t.journal_export_to(Path(folder) / "j.csv"), len(records))
+            self.assertEqual(t.journal_export_to(Path(folder) / "j.json", "json"), len(records))
+            self.assertEqual(json.loads((Path(folder) / "j.json").read_text(encoding="utf-8")), records)
 
     def test_scan_circle_reports_progress_until_done(self) -> None:
         t = self.connect()

@@ -24,7 +24,7 @@ def example_script() -> str:
     blocks = re.findall(r"```python\n(.*?)```", text, re.S)
     if len(blocks) != 1:
         raise AssertionError(f"docs/python.md should hold exactly one python block, holds {len(blocks)}")
-    return blocks[0]
+    return str(blocks[0])
 
 
 class ExampleTest(unittest.TestCase):
@@ -52,7 +52,9 @@ class ExampleTest(unittest.TestCase):
             self.assertLess(float(found.group(1)), 3 * float(found.group(2)))
 
             # The export holds every shot, and those after the registration in CAD coordinates.
-            written = int(re.search(r"journal: (\d+) records", out).group(1))
+            records_line = re.search(r"journal: (\d+) records", out)
+            assert records_line, out
+            written = int(records_line.group(1))
             with open(work / "journal.csv", newline="", encoding="utf-8") as f:
                 rows = list(csv.DictReader(f))
             self.assertEqual(len(rows), written)
