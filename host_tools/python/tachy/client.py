@@ -90,6 +90,14 @@ class Client(Connection):
         self._topics: Set[str] = set()
         super().__init__(address, **options)
 
+    def _restore(self) -> None:
+        # Control and subscriptions belonged to the closed connection.
+        if self._controller:
+            self._controller = False
+            self.acquire()
+        if self._topics:
+            self.call("events.subscribe", {"topics": sorted(self._topics)})
+
     # -- system, control ---------------------------------------------------
     def ping(self) -> bool:
         return bool(self.call("system.ping")["pong"])

@@ -67,29 +67,50 @@ class Connection:
     def __init__(self, address: str = DEFAULT_ADDRESS, *, token: Optional[str] = None,
                  token_file: Optional[str] = None, timeout_s: float = DEFAULT_TIMEOUT_S,
                  connect_timeout_s: float = 5.0) -> None:
-        host, port = parse_address(address)
         self.address = address
         self.timeout_s = timeout_s
+        self._connect_timeout_s = connect_timeout_s
+        self._token = read_token_file(token_file) if token_file is not None else token
+        self._next_id = 1
+        self._events: Deque[Event] = collections.deque()
+        self.events_discarded = 0
+        self.reconnects = 0
+        self._open()
+
+    def _open(self) -> None:
+        host, port = parse_address(self.address)
         try:
-            self._socket = socket.create_connection((host, port), timeout=connect_timeout_s)
+            self._socket = socket.create_connection((host, port), timeout=self._connect_timeout_s)
         except OSError as error:
             raise TransportError(
-                f"cannot connect to {address}: {error.strerror or error} "
+                f"cannot connect to {self.address}: {error.strerror or error} "
                 "(is tachyd running there? give the address it listens on)") from error
         self._socket.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         self._buffer = b""
-        self._next_id = 1
         self._answers: Dict[Any, JsonObject] = {}
-        self._events: Deque[Event] = collections.deque()
-        self.events_discarded = 0
-        if token_file is not None:
-            token = read_token_file(token_file)
-        if token is not None:
+        if self._token is not None:
             try:
-                self.call("system.auth", {"token": token})
+                self.call("system.auth", {"token": self._token})
             except BaseException:
                 self.close()
                 raise
+
+    def _closed_by_daemon(self) -> bool:
+        """True when the daemon has closed the connection and nothing is left to read
+        (tachyd closes connections idle for 300 s, PROTOCOL.md §2.5)."""
+        timeout = self._socket.gettimeout()
+        self._socket.setblocking(False)  # a socket with a timeout would wait for data
+        try:
+            return self._socket.recv(1, socket.MSG_PEEK) == b""
+        except (BlockingIOError, InterruptedError):
+            return False
+        except OSError:
+            return True
+        finally:
+            self._socket.settimeout(timeout)
+
+    def _restore(self) -> None:
+        """Called after a reconnection, to set up again what the old connection had."""
 
     # -- lifetime --------------------------------------------------------
     def close(self) -> None:
@@ -107,7 +128,17 @@ class Connection:
 
     # -- requests --------------------------------------------------------
     def call(self, method: str, params: Optional[JsonObject] = None, *, timeout_s: Optional[float] = None) -> Any:
-        """Sends one request and returns its ``result``; raises RpcError for an error answer."""
+        """Sends one request and returns its ``result``; raises RpcError for an error answer.
+
+        A connection the daemon closed while it was idle (a notebook left
+        alone for a while) is opened again before the request is sent, with
+        the token, and control and subscriptions as they were; a request
+        already sent is never sent twice."""
+        if not self._buffer and not self._answers and self._closed_by_daemon():
+            self.close()
+            self._open()
+            self.reconnects += 1
+            self._restore()
         request_id = self._next_id
         self._next_id += 1
         request: JsonObject = {"jsonrpc": "2.0", "method": method, "id": request_id}

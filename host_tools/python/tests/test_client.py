@@ -10,6 +10,7 @@ import socket
 import subprocess
 import sys
 import tempfile
+import time
 import unittest
 from pathlib import Path
 from typing import Any, Dict, List
@@ -184,6 +185,23 @@ class ConnectionTest(unittest.TestCase):
         for bad in ("7870", "host:", "host:0", "host:70000", ":7870"):
             with self.assertRaises(ValueError):
                 tachy.parse_address(bad)
+
+
+class IdleTest(unittest.TestCase):
+    def test_a_connection_closed_for_idleness_is_opened_again_as_it_was(self) -> None:
+        with tempfile.TemporaryDirectory() as folder:
+            token_file = Path(folder) / "token"
+            token_file.write_text("s3cret\n", encoding="utf-8")
+            with TachydProcess("--idle-timeout", "1", "--token-file", str(token_file)) as daemon, \
+                    tachy.connect(daemon.address, token_file=str(token_file)) as t:
+                t.acquire()
+                deadline = time.monotonic() + 10
+                while not t._closed_by_daemon() and time.monotonic() < deadline:
+                    time.sleep(0.1)  # tachyd closes it after 1 s without a byte
+                self.assertTrue(t._closed_by_daemon())
+                t.move(0.5, 1.4)  # authenticated and in control again
+                self.assertEqual(t.reconnects, 1)
+                self.assertTrue(t.status()["you_control"])
 
 
 class TokenTest(unittest.TestCase):
