@@ -25,6 +25,7 @@ packages=(
   python3                        # the Python client's tests (host_tools/python, stdlib only)
   mypy                           # type check of the Python client (its tests run mypy --strict)
   help2man                       # man pages from the programs' --help (packaging/)
+  man-db systemd                 # the package test reads its man pages with man, checks its sysusers.d entry
 )
 for option in "$@"; do
   case $option in

@@ -55,11 +55,9 @@ for f in usr/bin/tachyd usr/bin/tachyctl usr/bin/tachy-lab usr/bin/tachy-geocom-
   [[ -e $root/$f ]] || fail "the package lacks /$f"
 done
 
-if command -v systemd-sysusers >/dev/null; then
-  systemd-sysusers --dry-run --root="$root" "$root/usr/lib/sysusers.d/tachy.conf" >"$work/sysusers.log" 2>&1 ||
-    { cat "$work/sysusers.log"; fail "sysusers.d entry"; }
-  grep -q "Creating user 'tachy'" "$work/sysusers.log" || fail "sysusers.d creates no user tachy"
-fi
+systemd-sysusers --dry-run --root="$root" "$root/usr/lib/sysusers.d/tachy.conf" >"$work/sysusers.log" 2>&1 ||
+  { cat "$work/sysusers.log"; fail "sysusers.d entry"; }
+grep -q "Creating user 'tachy'" "$work/sysusers.log" || fail "sysusers.d creates no user tachy"
 
 echo "== tachyd --version"
 installed_version=$("$root/usr/bin/tachyd" --version)
