@@ -6,7 +6,8 @@
 #
 # Paths are relative to the install prefix (the package's is /usr), except the
 # configuration file: Debian keeps it in /etc/tachy whatever the prefix, which
-# `cmake --install` honours through DESTDIR.
+# `cmake --install` honours through DESTDIR. The unit names the package's paths
+# (/usr/bin/tachyd, /etc/tachy, /var/lib/tachy).
 
 set(tachy_programs tachyd tachyctl tachy-lab tachy-geocom-sim)
 install(TARGETS ${tachy_programs} RUNTIME DESTINATION bin)
