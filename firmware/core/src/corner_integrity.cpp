@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Dense>
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -202,6 +203,91 @@ bool check_profile_agreement(Integrity& integrity, const Direction& crossing, co
       fmt::format("the line along the edge against the straight part of the profile across it, both extrapolated to "
                   "where the profile crosses the edge: two-sided normal test, {}",
                   alpha_text(alpha)));
+}
+
+std::optional<Eigen::Vector3d> rounded_edge_shift(CornerModel model, const Direction& target,
+                                                  std::span<const CornerObservation> readings,
+                                                  std::span<const double> edge_distance_m,
+                                                  const SensorUncertainty& sensor) {
+  if ((model != CornerModel::line && model != CornerModel::plane) || edge_distance_m.size() != readings.size()) {
+    return std::nullopt;
+  }
+  const auto points = points_of(readings);
+  const bool plane = model == CornerModel::plane;
+  const Eigen::Vector3d r = unit_ray(target);
+  // Depth axis pointing away from the station, the in-surface coordinates,
+  // and where the corner lies in them (plane: the ray's intersection; line:
+  // the ray's closest approach, as estimate_corner takes it).
+  Eigen::Vector3d axis;
+  Eigen::Vector3d centroid;
+  Eigen::Matrix<double, 3, 2> in_surface = Eigen::Matrix<double, 3, 2>::Zero();
+  Eigen::Vector2d corner = Eigen::Vector2d::Zero();
+  if (plane) {
+    auto fit = geometry::fit_plane(points);
+    if (!fit) return std::nullopt;
+    centroid = fit->plane.point;
+    axis = fit->plane.normal.dot(centroid) < 0.0 ? Eigen::Vector3d(-fit->plane.normal) : fit->plane.normal;
+    in_surface = fit->basis.leftCols<2>();
+    corner = in_surface.transpose() * ((axis.dot(centroid) / axis.dot(r)) * r - centroid);
+  } else {
+    auto fit = geometry::fit_line(points);
+    if (!fit) return std::nullopt;
+    centroid = fit->line.point;
+    const Eigen::Vector3d l = fit->line.direction;
+    const double k = r.dot(l);
+    axis = r - k * l;
+    if (!(axis.norm() > 1e-6)) return std::nullopt;
+    axis.normalize();
+    in_surface.col(0) = l;
+    corner.x() = (k * r.dot(centroid) - l.dot(centroid)) / (1.0 - k * k);
+  }
+  const Eigen::Index columns = plane ? 4 : 3;
+  const Eigen::Index n = static_cast<Eigen::Index>(readings.size());
+  if (n < columns + 1) return std::nullopt;
+  double mean_e = 0.0;
+  for (const double e : edge_distance_m) mean_e += e / static_cast<double>(n);
+  Eigen::MatrixXd design(n, columns);
+  Eigen::VectorXd depth(n), weight(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const Eigen::Vector3d d = points[k] - centroid;
+    design(i, 0) = 1.0;
+    design(i, 1) = in_surface.col(0).dot(d);
+    if (plane) design(i, 2) = in_surface.col(1).dot(d);
+    design(i, columns - 1) = std::max(0.0, mean_e - edge_distance_m[k]);
+    depth(i) = axis.dot(d);
+    // As fit_quality's plane: range noise along the axis, angle noise across it.
+    const double c = axis.dot(points[k].normalized());
+    const double sd = sensor.distance_sigma_m(readings[k].distance_m);
+    const double sa = readings[k].distance_m * sensor.angle_sigma_rad;
+    const double s = floored(std::sqrt(std::max(0.0, sd * sd * c * c + sa * sa * (1.0 - c * c))));
+    weight(i) = 1.0 / (s * s);
+  }
+  const Eigen::MatrixXd normal = design.transpose() * weight.asDiagonal() * design;
+  // Scale-free rank test: the bend column must not be (nearly) a combination
+  // of the others (readings at one edge distance: a zero column).
+  const Eigen::VectorXd scale = normal.diagonal().cwiseSqrt();
+  if (!(scale.minCoeff() > 0.0)) return std::nullopt;
+  const Eigen::MatrixXd correlation = scale.asDiagonal().inverse() * normal * scale.asDiagonal().inverse();
+  if (!(correlation.ldlt().vectorD().minCoeff() > 1e-9)) return std::nullopt;
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(normal);
+  const Eigen::VectorXd solution = lu.solve(design.transpose() * weight.asDiagonal() * depth);
+  const Eigen::VectorXd residual = depth - design * solution;
+  const double variance_factor = residual.dot(weight.asDiagonal() * residual) / static_cast<double>(n - columns);
+  // The flat part's depth at the corner, relative to the plain fit (whose
+  // depth is 0 there by construction), and its variance.
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(columns);
+  g(0) = 1.0;
+  g(1) = corner.x();
+  if (plane) g(2) = corner.y();
+  const double delta = g.dot(solution);
+  const double delta_variance = g.dot(lu.solve(g)) * std::max(1.0, variance_factor);
+  // A rounded edge puts the flat part in front of the plain fit (delta < 0);
+  // behind it is noise or relief. The squared bias less the estimate's own
+  // variance is the unbiased estimate of the squared shift.
+  if (!(delta < 0.0)) return Eigen::Vector3d::Zero();
+  const double bias = std::sqrt(std::max(0.0, delta * delta - delta_variance));
+  return Eigen::Vector3d((-bias / axis.dot(r)) * r);
 }
 
 std::optional<Eigen::Vector3d> cross_slope_shift(const Direction& target, std::span<const CornerObservation> line,

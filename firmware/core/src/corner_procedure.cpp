@@ -345,14 +345,18 @@ std::size_t CornerProcedure::support_shots_before(std::size_t end) const {
   return n;
 }
 
+double CornerProcedure::edge_distance_of(std::size_t i) const {
+  const Eigen::Vector2d x = face_->position_of(shots_[i].aimed);
+  return std::min(x.x(), x.y());
+}
+
 std::vector<std::size_t> CornerProcedure::flat_part(const std::vector<std::size_t>& shots) const {
   std::vector<Eigen::Vector3d> points;
   std::vector<double> edge_distance, sigma;
   for (const auto i : shots) {
     const auto& o = *shots_[i].observation;
     points.push_back(points_of(std::span(&o, 1)).front());
-    const Eigen::Vector2d x = face_->position_of(shots_[i].aimed);
-    edge_distance.push_back(std::min(x.x(), x.y()));
+    edge_distance.push_back(edge_distance_of(i));
     sigma.push_back(options_.sensor.distance_sigma_m(o.distance_m));
   }
   std::vector<std::size_t> out;
@@ -496,6 +500,18 @@ void CornerProcedure::finish() {
     const auto* a = std::get_if<CornerEstimate>(&along);
     const auto* b = std::get_if<CornerEstimate>(&across);
     if (a != nullptr && b != nullptr) check_profile_agreement(integrity, crossing, *a, *b, alpha);
+  }
+  if (is_robust_method(m) && face_) {
+    std::vector<double> edge_distance;
+    // robust_line's line runs along the horizontal edge: along it, only the
+    // distance from the vertical edge changes (corner_support_plan.hpp).
+    for (const auto i : used) {
+      edge_distance.push_back(m == CornerMethod::robust_line ? face_->position_of(shots_[i].aimed).x()
+                                                             : edge_distance_of(i));
+    }
+    if (const auto shift = rounded_edge_shift(model, options_.target, readings, edge_distance, options_.sensor)) {
+      add_systematic(e, *shift);
+    }
   }
   if (!point_method && probes.size() == 3) {
     check_corner_not_behind_face(integrity, options_.target, e, probes, options_.sensor, alpha);

@@ -212,3 +212,82 @@ TEST_CASE("cross_slope_shift is nil on one plane and the tilt times the line's o
   CHECK(tilted->y() == doctest::Approx(tilt * 0.03).epsilon(1e-6));
   CHECK(std::abs(tilted->x()) + std::abs(tilted->z()) < 1e-9);
 }
+
+namespace {
+
+/// Depth behind the face of a 30 mm fillet at edge distance e (metres).
+double fillet_depth(double e) {
+  constexpr double kRadius = 0.03;
+  return e >= kRadius ? 0.0 : kRadius - std::sqrt(kRadius * kRadius - (kRadius - e) * (kRadius - e));
+}
+
+}  // namespace
+
+TEST_CASE("rounded_edge_shift is nil on a flat face and states the shift a rounded edge leaves in the fit") {
+  // A grid on the wall y = 10 m in the quadrant x, z < 0 of the corner at the
+  // origin, 5–75 mm from the edges; noise ±0.5 mm (within the 0.75 mm σ).
+  std::vector<Eigen::Vector3d> grid;
+  std::vector<double> edge;
+  for (int i = 0; i < 8; ++i) {
+    for (int j = 0; j < 8; ++j) {
+      const double x = -0.005 - 0.01 * i;
+      const double z = -0.005 - 0.01 * j;
+      grid.emplace_back(x, 10.0, z);
+      edge.push_back(std::min(-x, -z));
+    }
+  }
+  std::vector<CornerObservation> flat, rounded;
+  for (std::size_t k = 0; k < grid.size(); ++k) {
+    const double noise = 0.5e-3 * std::sin(7.0 * static_cast<double>(k));
+    flat.push_back(reading_of(grid[k], noise));
+    rounded.push_back(reading_of(grid[k], noise + fillet_depth(edge[k])));
+  }
+  const Direction corner{0.0, std::numbers::pi / 2};
+  const auto none = core::rounded_edge_shift(core::CornerModel::plane, corner, flat, edge, kSensor);
+  REQUIRE(none.has_value());
+  // Noise alone: within its own uncertainty, so no (or a small) shift.
+  CHECK(none->norm() < 0.2e-3);
+  const auto shift = core::rounded_edge_shift(core::CornerModel::plane, corner, rounded, edge, kSensor);
+  REQUIRE(shift.has_value());
+  // The plain plane fit's corner lies behind the sharp corner (range 10 m);
+  // the stated shift points towards the station and covers a good part of it.
+  auto plain = core::estimate_corner(core::CornerModel::plane, corner, rounded, kSensor, 0.0);
+  REQUIRE(std::holds_alternative<core::CornerEstimate>(plain));
+  const double behind = std::get<core::CornerEstimate>(plain).point.y() - 10.0;
+  CHECK(behind > 1e-3);
+  CHECK(shift->y() < 0.0);
+  CHECK(-shift->y() > 0.5 * behind);
+  CHECK(std::abs(shift->x()) < 1e-9);
+
+  // A line along the horizontal edge, 15 mm from it, towards the vertical
+  // edge (rounded in the second case); e is the distance from that edge.
+  std::vector<CornerObservation> line_flat, line_rounded;
+  std::vector<double> line_edge;
+  for (int i = 0; i < 12; ++i) {
+    const double x = -0.005 - 0.006 * i;
+    const double noise = 0.5e-3 * std::sin(5.0 * i);
+    line_flat.push_back(reading_of({x, 10.0, -0.015}, noise));
+    line_rounded.push_back(reading_of({x, 10.0, -0.015}, noise + fillet_depth(-x)));
+    line_edge.push_back(-x);
+  }
+  const auto line_none = core::rounded_edge_shift(core::CornerModel::line, corner, line_flat, line_edge, kSensor);
+  REQUIRE(line_none.has_value());
+  CHECK(line_none->norm() < 0.3e-3);
+  const auto line_shift = core::rounded_edge_shift(core::CornerModel::line, corner, line_rounded, line_edge, kSensor);
+  REQUIRE(line_shift.has_value());
+  CHECK(line_shift->y() < -0.5e-3);
+}
+
+TEST_CASE("rounded_edge_shift is nullopt when every reading lies at one edge distance or for a point model") {
+  std::vector<CornerObservation> readings;
+  std::vector<double> edge;
+  for (int i = 0; i < 6; ++i) {
+    readings.push_back(reading_of({-0.01 - 0.01 * i, 10.0, -0.02}));
+    edge.push_back(0.02);
+  }
+  const Direction corner{0.0, std::numbers::pi / 2};
+  CHECK_FALSE(core::rounded_edge_shift(core::CornerModel::line, corner, readings, edge, kSensor).has_value());
+  edge.pop_back();
+  CHECK_FALSE(core::rounded_edge_shift(core::CornerModel::line, corner, readings, edge, kSensor).has_value());
+  CHECK_FALSE(core::rounded_edge_shift(core::CornerModel::measured_point, corner, readings, edge, kSensor).has_value());
+}

@@ -35,7 +35,9 @@
 // residual variance beyond the noise (the surface's relief about the fitted
 // plane or line, which does not average down at the corner) enters as a
 // Type B term along the view ray; for robust_line so does the face's tilt
-// across the edge that its profile sees (cross_slope_shift).
+// across the edge that its profile sees (cross_slope_shift), and for both
+// robust methods the shift a rounded edge leaves in the fit
+// (rounded_edge_shift).
 //
 // Frames and units as corner_method.hpp: instrument frame, metres, radians.
 #pragma once
@@ -146,6 +148,29 @@ bool check_profile_agreement(Integrity& integrity, const Direction& crossing, co
 std::optional<Eigen::Vector3d> cross_slope_shift(const Direction& target, std::span<const CornerObservation> line,
                                                  std::span<const CornerObservation> profile,
                                                  const Eigen::Vector3d& line_corner);
+
+/// robust_plane's and robust_line's rounded-edge term. A rounded edge leaves
+/// the face gradually, its first millimetres within the noise of single
+/// shots, so those points survive RANSAC and the flat part's walk and pull
+/// the fit behind the flat part, more so extrapolated to the corner. The
+/// support's depth (plane: along its normal; line: along the view ray,
+/// perpendicular to the line) is fitted by weighted least squares as the
+/// model (plane: a + b·s + c·t; line: a + b·s) plus a bend β·max(0, ē − e),
+/// e each reading's distance from the edge the support approaches
+/// (edge_distance_m, face coordinates, metres; ē their mean), so that the
+/// model's plane or line describes the readings farther from the edge. δ,
+/// that model's depth at the corner relative to the plain fit's, is the
+/// corner's shift; its variance σ_δ² follows from the same fit (scaled by
+/// max(1, σ₀²/σ²) so that relief counts as noise). Since a rounded edge only
+/// removes material, only δ in front of the plain fit is a shift; the
+/// returned bias along the view ray (instrument frame, metres) has the length
+/// sqrt(max(0, δ² − σ_δ²)) (the unbiased estimate of the squared shift) and
+/// is zero otherwise. nullopt for point models, differing sizes, too few
+/// readings or a degenerate design (readings at one edge distance).
+std::optional<Eigen::Vector3d> rounded_edge_shift(CornerModel model, const Direction& target,
+                                                  std::span<const CornerObservation> readings,
+                                                  std::span<const double> edge_distance_m,
+                                                  const SensorUncertainty& sensor);
 
 /// The job failure of a failed verdict: the code of the first failed check in
 /// the order edge_*, depth_step_*, sigma0_ratio, profile_agreement,

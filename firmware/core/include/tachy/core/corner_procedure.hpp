@@ -92,6 +92,9 @@ class CornerProcedure {
   /// robust_plane: the shots of a consensus on the face's flat part
   /// (corner_flat_part.hpp), ascending.
   std::vector<std::size_t> flat_part(const std::vector<std::size_t>& shots) const;
+  /// Where shot i was aimed: its distance from the nearer of the corner's two
+  /// edges (face coordinates, metres).
+  double edge_distance_of(std::size_t i) const;
   /// Support shots aimed (found a target or not) among the first `end` shots.
   std::size_t support_shots_before(std::size_t end) const;
 
