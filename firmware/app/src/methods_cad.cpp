@@ -128,34 +128,9 @@ nlohmann::json install(RegistrationState& state, Controller& controller, CadBuil
   ++state.cad_generation;
   controller.set_station_pose(std::nullopt);
   state.station_origin = nullptr;
-  nlohmann::json out = state.cad->info_json(0);
-  out.erase("polygons");  // cad.info lists them
-  out.erase("polygons_listed");
+  nlohmann::json out = state.cad->summary_json();  // cad.info lists the polygons
   out["origin"] = state.cad_origin;
   out["station_cleared"] = had_station;
-  return out;
-}
-
-/// Polygon i as cad.info lists it (ids as register.corner's `faces` take them).
-nlohmann::json polygon_json(const geometry::PolygonSet& set, std::size_t i, bool with_outline) {
-  const auto& polygon = set.polygons[i];
-  const auto point = [](const Eigen::Vector3d& v) { return nlohmann::json{v.x(), v.y(), v.z()}; };
-  nlohmann::json out{{"id", i},
-                     {"normal", point(polygon.plane.normal)},
-                     {"point", point(polygon.plane.point)},
-                     {"area_m2", polygon.area_m2},
-                     {"triangles", polygon.triangles.size()}};
-  if (!with_outline) {
-    out["outline_omitted"] = true;
-    return out;
-  }
-  nlohmann::json loops = nlohmann::json::array();
-  for (const auto& loop : polygon.outline_loops) {
-    nlohmann::json l = nlohmann::json::array();
-    for (const auto& v : loop) l.push_back(point(v));
-    loops.push_back(std::move(l));
-  }
-  out["outline"] = std::move(loops);
   return out;
 }
 
@@ -165,16 +140,16 @@ nlohmann::json polygon_json(const geometry::PolygonSet& set, std::size_t i, bool
 /// size is listed without it (`outline_omitted`), so that paging advances.
 nlohmann::json info_page(const core::CadModel& model, std::size_t first, std::size_t count, std::size_t max_bytes) {
   const auto& set = model.polygons();
-  nlohmann::json out = model.info_json(0);
+  nlohmann::json out = model.summary_json();
   nlohmann::json listed = nlohmann::json::array();
   std::size_t bytes = 0;
   std::size_t i = std::min(first, set.polygons.size());
   for (; i < set.polygons.size() && listed.size() < count; ++i) {
-    nlohmann::json polygon = polygon_json(set, i, true);
+    nlohmann::json polygon = model.polygon_json(i, true);
     const std::size_t size = polygon.dump().size() + 1;
     if (bytes + size > max_bytes) {
       if (!listed.empty()) break;
-      polygon = polygon_json(set, i, false);
+      polygon = model.polygon_json(i, false);
     }
     bytes += size;
     listed.push_back(std::move(polygon));

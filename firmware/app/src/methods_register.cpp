@@ -115,6 +115,21 @@ asio::awaitable<Shot> shoot(JobContext& job, const core::Direction& aim, hal::Ed
   co_return job_error_from(recorded.error(), what);
 }
 
+/// Runs a procedure's next → shoot → record loop (`what` names the shots in
+/// errors, e.g. "corner scan point"): nullopt once every shot is in, else the
+/// error that ends the job.
+template <class Procedure>
+asio::awaitable<std::optional<JobError>> take_shots(JobContext& job, Procedure& procedure, hal::EdmMode mode,
+                                                    std::vector<std::uint64_t>& ids, std::string_view what) {
+  while (auto direction = procedure.next()) {
+    auto shot = co_await shoot(job, *direction, mode, ids, fmt::format("{} {}", what, procedure.steps_done()));
+    if (auto* error = std::get_if<JobError>(&shot)) co_return *error;
+    procedure.record(std::get<std::optional<core::MeasuredPoint>>(shot));
+    job.progress(procedure.steps_done(), procedure.total_steps());
+  }
+  co_return std::nullopt;
+}
+
 /// Installs a job's pose unless the CAD model changed while it ran (the pose
 /// would then be in the old model's frame).
 std::optional<JobError> install_pose(JobContext& job, RegistrationState& state, std::uint64_t generation,
@@ -189,12 +204,7 @@ JobBody corner_body(core::CornerRegistrationProcedure procedure, hal::EdmMode mo
   return [procedure, mode, state](JobContext& job) mutable -> asio::awaitable<JobOutcome> {
     const std::uint64_t generation = state->cad_generation;
     std::vector<std::uint64_t> ids;
-    while (auto direction = procedure.next()) {
-      auto shot = co_await shoot(job, *direction, mode, ids, fmt::format("corner scan point {}", procedure.steps_done()));
-      if (auto* error = std::get_if<JobError>(&shot)) co_return *error;
-      procedure.record(std::get<std::optional<core::MeasuredPoint>>(shot));
-      job.progress(procedure.steps_done(), procedure.total_steps());
-    }
+    if (auto error = co_await take_shots(job, procedure, mode, ids, "corner scan point")) co_return *error;
     auto finished = procedure.finish();
     if (auto* e = std::get_if<core::RegistrationError>(&finished)) co_return job_error(*e);
     const auto& registration = std::get<core::CornerRegistration>(finished);
@@ -283,12 +293,7 @@ JobBody refine_body(core::RefineProcedureOptions options, std::size_t retries, h
       if (auto* e = std::get_if<core::RegistrationError>(&created)) co_return job_error(*e);
       auto& procedure = std::get<core::RefineProcedure>(created);
       job.progress(0, procedure.total_steps());
-      while (auto direction = procedure.next()) {
-        auto shot = co_await shoot(job, *direction, mode, ids, fmt::format("refinement sample {}", procedure.steps_done()));
-        if (auto* error = std::get_if<JobError>(&shot)) co_return *error;
-        procedure.record(std::get<std::optional<core::MeasuredPoint>>(shot));
-        job.progress(procedure.steps_done(), procedure.total_steps());
-      }
+      if (auto error = co_await take_shots(job, procedure, mode, ids, "refinement sample")) co_return *error;
       auto finished = procedure.finish();
       if (auto* e = std::get_if<core::RegistrationError>(&finished)) {
         // Too few usable samples or a degenerate pick: another pick may do.

@@ -48,10 +48,10 @@ CadUnitCheck check_cad_units(const Eigen::Vector3d& bounds_min_m, const Eigen::V
 nlohmann::json cad_units_json(const CadUnitCheck& check, bool unit_scale_given) {
   nlohmann::json units = nlohmann::json::array();
   for (const auto& u : check.plausible_units) units.push_back({{"unit", u.name}, {"unit_scale", u.unit_scale}});
-  const auto number = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
   return {{"unit_scale", check.unit_scale},
           {"unit_scale_given", unit_scale_given},
-          {"extent_m", {number(check.extent_m.x()), number(check.extent_m.y()), number(check.extent_m.z())}},
+          {"extent_m",
+           {finite_or_null(check.extent_m.x()), finite_or_null(check.extent_m.y()), finite_or_null(check.extent_m.z())}},
           {"plausible", check.plausible()},
           {"integrity", integrity_json(check.integrity)},
           {"plausible_units", std::move(units)}};

@@ -49,15 +49,15 @@ const IntegrityCheck* Integrity::find(std::string_view name) const {
   return nullptr;
 }
 
+nlohmann::json finite_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
 nlohmann::json integrity_json(const Integrity& integrity) {
   nlohmann::json checks = nlohmann::json::array();
   nlohmann::json failed = nlohmann::json::array();
   for (const auto& c : integrity.checks()) {
-    // JSON has no NaN: a value that could not be computed is null (and failed).
-    const auto number = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
     checks.push_back({{"name", c.name},
-                      {"value", number(c.value)},
-                      {"limit", number(c.limit)},
+                      {"value", finite_or_null(c.value)},  // null: could not be computed (and failed)
+                      {"limit", finite_or_null(c.limit)},
                       {"bound", c.bound == CheckBound::at_most ? "at_most" : "at_least"},
                       {"unit", c.unit},
                       {"basis", c.basis},

@@ -48,31 +48,34 @@ std::pair<std::uint32_t, double> CadModel::first_polygon_hit(const geometry::Ray
   return {polygons_.polygon_of_triangle[hit->triangle], hit->t_m};
 }
 
-nlohmann::json CadModel::info_json(std::size_t max_polygons) const {
-  nlohmann::json polys = nlohmann::json::array();
-  for (std::size_t i = 0; i < polygons_.polygons.size() && i < max_polygons; ++i) {
-    const auto& p = polygons_.polygons[i];
-    nlohmann::json loops = nlohmann::json::array();
-    for (const auto& loop : p.outline_loops) {
-      nlohmann::json l = nlohmann::json::array();
-      for (const auto& v : loop) l.push_back(xyz(v));
-      loops.push_back(std::move(l));
-    }
-    polys.push_back({{"id", i},
-                     {"normal", xyz(p.plane.normal)},
-                     {"point", xyz(p.plane.point)},
-                     {"area_m2", p.area_m2},
-                     {"triangles", p.triangles.size()},
-                     {"outline", std::move(loops)}});
-  }
+nlohmann::json CadModel::summary_json() const {
   return {{"source", source_},
           {"triangles", mesh_.triangles.size()},
           {"vertices", mesh_.vertices.size()},
           {"polygon_count", polygons_.polygons.size()},
-          {"polygons_listed", polys.size()},
           {"bounds_min", xyz(min_)},
-          {"bounds_max", xyz(max_)},
-          {"polygons", std::move(polys)}};
+          {"bounds_max", xyz(max_)}};
+}
+
+nlohmann::json CadModel::polygon_json(std::size_t i, bool with_outline) const {
+  const auto& p = polygons_.polygons.at(i);
+  nlohmann::json out{{"id", i},
+                     {"normal", xyz(p.plane.normal)},
+                     {"point", xyz(p.plane.point)},
+                     {"area_m2", p.area_m2},
+                     {"triangles", p.triangles.size()}};
+  if (!with_outline) {
+    out["outline_omitted"] = true;
+    return out;
+  }
+  nlohmann::json loops = nlohmann::json::array();
+  for (const auto& loop : p.outline_loops) {
+    nlohmann::json l = nlohmann::json::array();
+    for (const auto& v : loop) l.push_back(xyz(v));
+    loops.push_back(std::move(l));
+  }
+  out["outline"] = std::move(loops);
+  return out;
 }
 
 }  // namespace tachy::core

@@ -58,6 +58,9 @@ class Integrity {
 /// "at_most" | "at_least", unit, basis, passed}], "failed": [names]}.
 nlohmann::json integrity_json(const Integrity& integrity);
 
+/// x as JSON, or null when it is not finite (JSON has no NaN or infinity).
+nlohmann::json finite_or_null(double x);
+
 /// One line naming each failed check with its value and limit, e.g.
 /// "sigma0_ratio 8.1 > 1.9; rejected_fraction 0.37 > 0.2" (4 significant digits).
 std::string failure_summary(const Integrity& integrity);

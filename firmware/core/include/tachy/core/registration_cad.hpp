@@ -40,9 +40,12 @@ class CadModel {
   /// when nothing (or only a degenerate triangle) is hit.
   std::pair<std::uint32_t, double> first_polygon_hit(const geometry::Ray& ray_cad) const;
 
-  /// {source, triangles, vertices, polygons, bounds_min, bounds_max,
-  /// polygon list (id, normal, point, area_m2, loops) up to `max_polygons`}.
-  nlohmann::json info_json(std::size_t max_polygons = 200) const;
+  /// {source, triangles, vertices, polygon_count, bounds_min, bounds_max}.
+  nlohmann::json summary_json() const;
+  /// Polygon i (< polygon count) as cad.info lists it: {id, normal, point,
+  /// area_m2, triangles, outline: [[[x, y, z], …], …]}; without the outline,
+  /// outline_omitted: true instead. Ids are those register.corner's `faces` take.
+  nlohmann::json polygon_json(std::size_t i, bool with_outline = true) const;
 
  private:
   CadModel() = default;
