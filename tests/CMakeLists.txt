@@ -172,11 +172,12 @@ endif()
 # simulator: its tests, docs/python.md's session script as written, and every
 # request/answer example of PROTOCOL.md (test_protocol_examples.py), every
 # message of which is checked against docs/protocol.schema.json
-# (test_protocol_schema.py checks the document itself).
+# (test_protocol_schema.py checks the document itself), and every job kind's
+# job.result against its own shape (test_job_results.py).
 # Host only: the tests start tachyd as a child process.
 if(NOT CMAKE_CROSSCOMPILING)
   find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter)
-  foreach(module test_client test_example test_protocol_examples test_protocol_schema)
+  foreach(module test_client test_example test_job_results test_protocol_examples test_protocol_schema)
     add_test(NAME "host_tools/python: ${module}"
              COMMAND Python3::Interpreter -m unittest -v ${module}
              WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/host_tools/python/tests)

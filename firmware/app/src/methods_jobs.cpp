@@ -5,6 +5,7 @@
 #include <boost/asio/awaitable.hpp>
 #include <fmt/core.h>
 
+#include "tachy/app/job_result_schema.hpp"
 #include "tachy/app/journal_file.hpp"
 #include "tachy/app/methods.hpp"
 #include "tachy/app/protocol_shapes.hpp"
@@ -102,18 +103,6 @@ std::variant<const core::JobRecord*, RpcFailure> find_job(const Controller& cont
 }
 
 nlohmann::json job_id_params() { return s::object({{"job_id", s::integer_from(1)}}); }
-
-/// Every job's result names the job; each kind adds its own members
-/// (PROTOCOL.md §4.5–4.10), so the object is open. A scan's points are paged.
-nlohmann::json job_result_schema() {
-  return s::described(s::open_object({{"job_id", s::integer_from(1)}, {"kind", s::string()}, {"state", s::string()}},
-                                     {{"error", s::ref(shape::kJobError)},
-                                      {"points", s::array(s::any())},
-                                      {"points_total", s::integer_from(0)},
-                                      {"points_offset", s::integer_from(0)},
-                                      {"next_offset", s::integer_from(1)}}),
-                      "open: each job kind adds its result members");
-}
 
 }  // namespace
 

@@ -17,26 +17,6 @@ json edm_mode() { return edm_mode_schema(); }
 /// The instrument's own return code of a shot (GeoCOM grc), or null.
 json instrument_code() { return s::nullable(s::object({{"value", s::integer()}, {"name", s::string()}})); }
 
-/// instrument_json.hpp's measurement_json, shot_json and measure_json in one:
-/// instrument_time_s (a shot), integrity and advice (instrument.measure)
-/// are present where those add them.
-json measurement() {
-  return s::object({{"id", s::integer_from(1)},
-                    {"time_utc", s::string()},
-                    {"mode", edm_mode()},
-                    {"hz", s::number()},
-                    {"v", s::number()},
-                    {"d", s::number()},
-                    {"point", s::ref(shape::kXyz)},
-                    {"flags", s::array(s::string())},
-                    {"code", instrument_code()},
-                    {"model_id", s::string()}},
-                   {{"point_cad", s::ref(shape::kXyz)},
-                    {"job_id", s::integer_from(1)},
-                    {"instrument_time_s", s::number()},
-                    {"integrity", s::ref(shape::kIntegrity)},
-                    {"advice", s::any()}});
-}
 
 json state_name() { return s::one_of_strings({"idle", "moving", "measuring", "job_running", "stopping", "fault"}); }
 
@@ -127,6 +107,29 @@ json edm_figures() {
 
 json edm_mode_schema() { return s::one_of_strings({"standard", "fast", "tracking", "average"}); }
 
+json measurement_schema(const s::Members& also_required) {
+  s::Members required{{"id", s::integer_from(1)},
+                      {"time_utc", s::string()},
+                      {"mode", edm_mode()},
+                      {"hz", s::number()},
+                      {"v", s::number()},
+                      {"d", s::number()},
+                      {"point", s::ref(shape::kXyz)},
+                      {"flags", s::array(s::string())},
+                      {"code", instrument_code()},
+                      {"model_id", s::string()}};
+  s::Members optional{{"point_cad", s::ref(shape::kXyz)},
+                      {"job_id", s::integer_from(1)},
+                      {"instrument_time_s", s::number()},
+                      {"integrity", s::ref(shape::kIntegrity)},
+                      {"advice", s::any()}};
+  for (const auto& member : also_required) {
+    std::erase_if(optional, [&](const auto& o) { return o.first == member.first; });
+    required.push_back(member);
+  }
+  return s::object(required, optional);
+}
+
 json optional_param(json schema) { return s::nullable(std::move(schema)); }
 
 json instrument_info_schema() {
@@ -178,7 +181,7 @@ json move_result_schema() {
 json protocol_shapes() {
   return {{shape::kXyz, xyz()},
           {shape::kAngles, s::object({{"hz", s::number()}, {"v", s::number()}})},
-          {shape::kMeasurement, measurement()},
+          {shape::kMeasurement, measurement_schema()},
           {shape::kStatus, status()},
           {shape::kJobStatus, job_status_members_schema(false)},
           {shape::kJobTicket, job_ticket()},

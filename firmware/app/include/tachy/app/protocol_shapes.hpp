@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tachy/app/server.hpp"
+#include "tachy/protocol/json_schema.hpp"
 
 namespace tachy::app {
 
@@ -31,6 +32,12 @@ inline constexpr const char* kPose = "pose";
 nlohmann::json edm_mode_schema();
 /// An optional param `schema` (null means "not given", PROTOCOL.md §1.2).
 nlohmann::json optional_param(nlohmann::json schema);
+/// instrument_json.hpp's measurement_json, shot_json and measure_json in one
+/// (the shared shape "measurement"): instrument_time_s (a shot), integrity
+/// and advice (instrument.measure) are present where those add them.
+/// `also_required` adds members (or makes optional ones required) for a
+/// measurement listed in a larger answer, such as a scan's points.
+nlohmann::json measurement_schema(const protocol::schema::Members& also_required = {});
 nlohmann::json instrument_info_schema();
 nlohmann::json capture_schema();
 nlohmann::json stop_result_schema();
