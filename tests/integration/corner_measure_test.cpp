@@ -80,6 +80,14 @@ TEST_CASE("corner.measure finds the lab board corner with every method by direct
     MESSAGE(method << ": error " << error * 1e3 << " mm, sigma " << sigma * 1e3 << " mm");
     CHECK(r["integrity"]["verdict"] == "good");
     CHECK(r["integrity"]["checks"].size() >= 3);
+    // support_line takes one check shot on its line next to the corner, not in its fit.
+    std::size_t check_shots = 0;
+    for (const auto& m : r["measurements"]) check_shots += m["role"] == "check";
+    bool checked_at_corner = false;
+    for (const auto& c : r["integrity"]["checks"])
+      checked_at_corner = checked_at_corner || c["name"] == "fit_at_corner";
+    CHECK(check_shots == (method == "support_line" ? 1U : 0U));
+    CHECK(checked_at_corner == (method == "support_line"));
     // The stated uncertainty covers the error (3 sigma: one corner, not a coverage study).
     CHECK(error < 3.0 * sigma);
     CHECK(error < 6e-3);

@@ -385,6 +385,12 @@ CornerFailure integrity_failure(const Integrity& integrity, CornerMethod method,
               : method == CornerMethod::robust_plane ? "a smaller neighbourhood_radius_m"
                                                      : "robust_line or robust_plane") +
              ", or support directions on the corner's own flat face";
+  } else if (first_with("fit_at_corner")) {
+    code = "surface_not_planar";
+    advice =
+        "a shot on the support line next to the corner does not lie on the fitted line: the face bends between the "
+        "support shots and the corner (facets, relief) where no support reading sees it; use robust_line or "
+        "robust_plane, whose support lies next to the corner, a smaller roi_radius_m, or aim at the corner again";
   }
   nlohmann::json failed = nlohmann::json::array();
   for (const auto* c : failures) failed.push_back(c->name);

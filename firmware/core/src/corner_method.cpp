@@ -75,6 +75,7 @@ std::string_view to_string(CornerShotRole role) {
     case CornerShotRole::profile: return "profile";
     case CornerShotRole::support: return "support";
     case CornerShotRole::edge: return "edge";
+    case CornerShotRole::check: return "check";
   }
   return "unknown";
 }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "tachy/core/corner_check_shot.hpp"
 #include "tachy/core/corner_estimate.hpp"
 #include "tachy/core/corner_flat_part.hpp"
 #include "tachy/core/corner_integrity.hpp"
@@ -167,10 +168,11 @@ std::size_t CornerProcedure::expected_shots() const {
   std::size_t later = 0;
   switch (phase_) {
     case Phase::probes:
-      later = single_shot ? 1
-              : !options_.support.empty()                ? options_.support.size()
-              : options_.method == CornerMethod::robust_line ? kRobustProfileShots + support_count_
-                                                             : support_count_;
+      later = single_shot                                     ? 1
+              : !options_.support.empty()                     ? options_.support.size()
+              : options_.method == CornerMethod::robust_line  ? kRobustProfileShots + support_count_
+              : options_.method == CornerMethod::support_line ? support_count_ + 1  // the check shot
+                                                              : support_count_;
       break;
     case Phase::profile: later = support_count_; break;
     default: break;
@@ -232,6 +234,8 @@ void CornerProcedure::plan_after_probes() {
     case CornerMethod::support_point: queue({nearby_point(options_, *face_)}, CornerShotRole::nearby); break;
     case CornerMethod::support_line:
       queue(plain_line_points(options_, *face_, support_count_), CornerShotRole::support);
+      // After the supports, so that it changes none of their readings.
+      queue({line_check_point(options_, *face_)}, CornerShotRole::check);
       break;
     case CornerMethod::support_plane:
       queue(plain_plane_points(options_, *face_, support_count_), CornerShotRole::support);
@@ -492,6 +496,12 @@ void CornerProcedure::finish() {
   if (quality) {
     if (options_.planarity_check) check_fit(integrity, *quality, alpha);
     apply_fit_quality(e, *quality, options_.target);
+  }
+  for (const auto& shot : shots_) {
+    // The plain line's shot next to the corner (corner_check_shot.hpp).
+    if (shot.role == CornerShotRole::check) {
+      check_fit_at_corner(integrity, model, shot.observation, readings, quality, options_.sensor, alpha);
+    }
   }
   if (m == CornerMethod::robust_line && profile_straight_.size() >= 2) {
     // The face's tilt across the edge, seen by the profile, as a Type B term

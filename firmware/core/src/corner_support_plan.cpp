@@ -103,6 +103,12 @@ FacePoints plain_line_points(const CornerOptions& options, const FaceModel& face
   return out;
 }
 
+Eigen::Vector2d line_check_point(const CornerOptions& options, const FaceModel& face) {
+  const double c = plain_clearance_m(options, face);
+  const double stretch_a = std::max(1.0, face.metres_per_rad_a / face.distance_m);
+  return {c * stretch_a, c};
+}
+
 FacePoints plain_plane_points(const CornerOptions& options, const FaceModel& face, std::size_t count) {
   const double c = plain_clearance_m(options, face);
   const double r_max = options.roi_radius_m;

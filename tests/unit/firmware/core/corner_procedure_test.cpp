@@ -281,10 +281,13 @@ TEST_CASE("the stated uncertainty covers the error on a noisy planar face") {
                  CornerMethod::robust_plane}) {
     int covered = 0;
     const int tests = 200;
+    // Each method its own noise stream, so that one method's shot count does
+    // not change the readings of the next.
+    const World each = w;
     for (int k = 0; k < tests; ++k) {
-      auto o = corner_test::options_for(m, w);
+      auto o = corner_test::options_for(m, each);
       o.seed = static_cast<std::uint64_t>(k + 1);
-      const auto r = result_of(corner_test::run(o, w));
+      const auto r = result_of(corner_test::run(o, each));
       if ((r.point - w.ip()).norm() <= 2 * r.sigma_m) ++covered;
     }
     INFO(core::to_string(m) << " covered " << covered << " of " << tests);

@@ -229,7 +229,8 @@ Eigen::Vector3d probe_offset_shift(const ProbeOffset& offset, const Direction& t
 
 /// The job failure of a failed verdict: the code of the first failed check in
 /// the order edge_*, depth_step_*, sigma0_ratio, profile_agreement,
-/// corner_behind_face / probes_not_in_front; data
+/// corner_behind_face / probes_not_in_front, fit_at_corner
+/// (corner_check_shot.hpp); data
 /// {"integrity", "failed", "advice"}; `withheld` the estimate not reported.
 CornerFailure integrity_failure(const Integrity& integrity, CornerMethod method,
                                 std::shared_ptr<const CornerResult> withheld);

@@ -89,6 +89,7 @@ enum class CornerShotRole {
   profile,  ///< robust_line: the cross profile that finds the straight part of the face
   support,  ///< a support point of a line or plane
   edge,     ///< integrity: just across one of the corner's edges, outside the face
+  check,    ///< integrity: on the plain support line next to the corner, not in the fit
 };
 std::string_view to_string(CornerShotRole role);
 

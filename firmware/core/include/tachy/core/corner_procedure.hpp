@@ -20,6 +20,8 @@
 //  - explicit support directions: those;
 //  - nearby / support_point: one shot at the nearby point;
 //  - support_line / support_plane: N shots in the ROI, LS fit, planarity check;
+//    support_line with automatic support then one check shot on its line next
+//    to the corner, not in the fit (corner_check_shot.hpp);
 //  - robust_plane: N shots in the neighbourhood (and N at twice its radius when
 //    no plane dominates it), RANSAC, the consensus' points on the flat part of
 //    the face (corner_flat_part.hpp), LS refit on those;

@@ -73,6 +73,13 @@ Eigen::Vector2d nearby_point(const CornerOptions& options, const FaceModel& face
 /// Plain support line: along the horizontal edge, one clearance inside it,
 /// x_a uniform in [clearance, ROI] (as a user would pick), in ascending x_a.
 FacePoints plain_line_points(const CornerOptions& options, const FaceModel& face, std::size_t count);
+/// The plain support line's check shot (corner_check_shot.hpp): on the line
+/// (one clearance from the horizontal edge, as its supports) as near the
+/// vertical edge as the beam footprint allows, one clearance stretched by the
+/// face's foreshortening along the edge (metres of face per radian over the
+/// range: 1 head-on, larger the more obliquely the face is seen), so that the
+/// footprint, elongated the same way, stays inside the face.
+Eigen::Vector2d line_check_point(const CornerOptions& options, const FaceModel& face);
 /// Plain support plane: uniform in the quarter disc of the ROI, one clearance
 /// from both edges.
 FacePoints plain_plane_points(const CornerOptions& options, const FaceModel& face, std::size_t count);
