@@ -34,18 +34,25 @@ int main(int argc, char** argv) {
     return 1;
   }
   auto& daemon = *std::get<std::unique_ptr<Daemon>>(created);
-  try {
-    daemon.start();
-  } catch (const boost::system::system_error& error) {
-    // The error's own text names Asio's source file; the user needs the reason and what to do.
-    const bool in_use = error.code() == boost::asio::error::address_in_use;
-    log_error("cannot listen on {}:{}: {}{}", options.listen.host, options.listen.port, error.code().message(),
-              in_use ? " (another tachyd may be running there; stop it or choose another --listen HOST:PORT)" : "");
-    return 1;
-  } catch (const std::exception& error) {
-    log_error("cannot listen on {}:{}: {}", options.listen.host, options.listen.port, error.what());
-    return 1;
-  }
+  // Binds one port; false (and the reason logged) when it cannot.
+  const auto listen = [](const char* option, const ListenAddress& address, auto&& bind) {
+    try {
+      bind();
+      return true;
+    } catch (const boost::system::system_error& error) {
+      // The error's own text names Asio's source file; the user needs the reason and what to do.
+      const bool in_use = error.code() == boost::asio::error::address_in_use;
+      log_error("cannot listen on {}:{}: {}{}", address.host, address.port, error.code().message(),
+                in_use ? fmt::format(" (another tachyd may be running there; stop it or choose another {} HOST:PORT)",
+                                     option)
+                       : std::string{});
+    } catch (const std::exception& error) {
+      log_error("cannot listen on {}:{}: {}", address.host, address.port, error.what());
+    }
+    return false;
+  };
+  if (!listen("--listen", options.listen, [&] { daemon.start(); })) return 1;
+  if (options.http && !listen("--http", *options.http, [&] { daemon.start_http(); })) return 1;
 
   boost::asio::signal_set signals(io, SIGINT, SIGTERM);
   signals.async_wait([&](const boost::system::error_code& ec, int signal_number) {
@@ -58,6 +65,9 @@ int main(int argc, char** argv) {
   log_info("tachyd {} listening on {}:{} (hal={} scene={} profile={} seed={} journal={})", kVersion,
            options.listen.host, daemon.port(), options.hal == HalKind::sim ? "sim" : "geocom", options.scene,
            options.profile, options.seed, daemon.journal().path().string());
+  if (const auto http_port = daemon.http_port()) {
+    log_info("status page and JSON-RPC WebSocket (/rpc) at http://{}:{}/", options.http->host, *http_port);
+  }
   io.run();
   log_info("stopped");
   return 0;

@@ -126,6 +126,14 @@ TEST_CASE("a daemon refuses to start with an empty token file or on a public add
   auto refused = app::Daemon::create(io, open_options);
   REQUIRE(std::holds_alternative<std::string>(refused));
   CHECK(std::get<std::string>(refused).find("--token-file") != std::string::npos);
+  // The HTTP port (page and WebSocket) follows the same rule.
+  app::DaemonOptions open_http = open_options;
+  open_http.listen = {"127.0.0.1", 0};
+  open_http.http = app::ListenAddress{"0.0.0.0", 0};
+  auto refused_http = app::Daemon::create(io, open_http);
+  REQUIRE(std::holds_alternative<std::string>(refused_http));
+  CHECK(std::get<std::string>(refused_http).find("--http 0.0.0.0") != std::string::npos);
+  CHECK(std::get<std::string>(refused_http).find("--token-file") != std::string::npos);
   std::error_code ignored;
   std::filesystem::remove_all(options.journal_dir, ignored);
 }

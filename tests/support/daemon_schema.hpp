@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -70,6 +71,18 @@ inline std::string daemon_line_violations(const nlohmann::json& document, std::s
                                           const nlohmann::json& params, const nlohmann::json& line) {
   const auto violations = check_daemon_line(document, method, params, line);
   return violations.empty() ? std::string{} : schema_violation_text(std::string{method}, violations, line);
+}
+
+/// One text the daemon sent, parsed and checked against `document`: the
+/// message and what is wrong with it (empty when it is JSON and keeps to the
+/// document).
+inline std::pair<nlohmann::json, std::string> parse_daemon_text(const nlohmann::json& document, std::string_view text,
+                                                                std::string_view method, const nlohmann::json& params) {
+  nlohmann::json message = nlohmann::json::parse(text, nullptr, false);
+  if (message.is_discarded())
+    return {std::move(message), "the daemon sent a text that is not JSON: " + std::string(text)};
+  std::string broken = daemon_line_violations(document, method, params, message);
+  return {std::move(message), std::move(broken)};
 }
 
 }  // namespace tachy::testing

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,14 @@ class TachydProcess {
   /// The port from the "listening on 127.0.0.1:PORT" log line.
   std::optional<std::uint16_t> wait_for_port(std::chrono::seconds timeout) {
     return child_process::wait_for_tachyd_port(process_, timeout);
+  }
+
+  /// The HTTP port (--http) from the "at http://127.0.0.1:PORT/" log line.
+  std::optional<std::uint16_t> wait_for_http_port(std::chrono::seconds timeout) {
+    static const std::regex serving{R"(at http://127\.0\.0\.1:(\d+)/)"};
+    const auto port = process_.wait_for_log(serving, timeout);
+    if (!port) return std::nullopt;
+    return static_cast<std::uint16_t>(std::stoi(*port));
   }
 
   /// True while the process has not exited (reaps it once it has).

@@ -278,9 +278,7 @@ std::unique_ptr<RawConnection> connect() {
 /// (`method`, `params`: the request it answers, when known); fails the case
 /// when it is not JSON or breaks the document.
 json checked_line(const std::string& line, std::string_view method = {}, const json& params = nullptr) {
-  const json message = json::parse(line, nullptr, false);
-  REQUIRE_MESSAGE(!message.is_discarded(), "the daemon sent a line that is not JSON: " << line);
-  const auto broken = tachy::testing::daemon_line_violations(harness().schema(), method, params, message);
+  auto [message, broken] = tachy::testing::parse_daemon_text(harness().schema(), line, method, params);
   REQUIRE_MESSAGE(broken.empty(), broken);
   return message;
 }

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tachy/app/daemon.hpp"
 
+#include <algorithm>
 #include <boost/asio/co_spawn.hpp>
 #include <boost/asio/detached.hpp>
 #include <boost/asio/ip/address.hpp>
@@ -112,6 +113,9 @@ std::variant<std::unique_ptr<Daemon>, std::string> Daemon::create(asio::io_conte
   } else if (!is_loopback(options.listen.host)) {
     return "--listen " + options.listen.host +
            ": binding an address other than loopback requires --token-file (clients then system.auth)";
+  } else if (options.http && !is_loopback(options.http->host)) {
+    return "--http " + options.http->host +
+           ": binding an address other than loopback requires --token-file (clients then system.auth)";
   }
 
   ControllerConfig controller_config;
@@ -164,6 +168,13 @@ std::variant<std::unique_ptr<Daemon>, std::string> Daemon::create(asio::io_conte
   }
   apply_connection_options(options, server_config);
   daemon->server_ = std::make_unique<Server>(io.get_executor(), *daemon->events_, server_config);
+  if (options.http) {
+    HttpLimits http_limits;
+    http_limits.max_connections = server_config.max_clients;
+    // A silent HTTP client is closed no later than a silent JSON-RPC one.
+    http_limits.request_timeout = std::min(http_limits.request_timeout, server_config.limits.idle_timeout);
+    daemon->http_ = std::make_unique<HttpServer>(io.get_executor(), *daemon->server_, *options.http, http_limits);
+  }
   Daemon* self = daemon.get();
   daemon->services_ = std::make_unique<Services>(Services{*daemon->controller_, *daemon->server_, *daemon->journal_,
                                                           [self] { self->update_angles_rate(); }, *daemon->models_});
@@ -183,6 +194,7 @@ std::variant<std::unique_ptr<Daemon>, std::string> Daemon::create(asio::io_conte
 }
 
 Daemon::~Daemon() {
+  if (http_) http_->stop();
   if (server_) server_->stop();
 }
 
@@ -191,7 +203,14 @@ void Daemon::start() {
   asio::co_spawn(executor_, server_->run(), asio::detached);
 }
 
+void Daemon::start_http() {
+  if (!http_) return;
+  http_->bind();
+  asio::co_spawn(executor_, http_->run(), asio::detached);
+}
+
 void Daemon::stop() {
+  if (http_) http_->stop();
   server_->stop();
   controller_->set_angles_rate(0.0);
 }

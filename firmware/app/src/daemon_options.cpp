@@ -165,6 +165,10 @@ ParseResult parse_daemon_options(const std::vector<std::string>& args, const Sta
   cli.add_option("--listen", listen, "HOST:PORT to accept clients on")
       ->check(non_empty)
       ->capture_default_str();
+  std::string http;
+  cli.add_option("--http", http,
+                 "HOST:PORT to serve the status page and the JSON-RPC WebSocket (/rpc) on (off unless given)")
+      ->check(non_empty);
   const std::map<std::string, HalKind> hal_names{{"sim", HalKind::sim}, {"geocom", HalKind::geocom}};
   cli.add_option("--hal", options.hal, "instrument: sim (simulated) or geocom (Leica serial/TCP)")
       ->transform(CLI::CheckedTransformer(hal_names, CLI::ignore_case))
@@ -245,6 +249,12 @@ ParseResult parse_daemon_options(const std::vector<std::string>& args, const Sta
                             listen + "'\n"};
   }
   options.listen = *address;
+  if (!http.empty()) {
+    options.http = parse_listen_address(http);
+    if (!options.http) {
+      return ParseExit{2, "--http: expected HOST:PORT (e.g. 127.0.0.1:7880 or [::1]:7880), got '" + http + "'\n"};
+    }
+  }
   if (options.journal_dir.empty()) {
     const auto journal = default_journal_dir(environment);
     if (!journal) {

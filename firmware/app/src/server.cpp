@@ -12,6 +12,7 @@
 
 #include "tachy/app/log.hpp"
 #include "tachy/app/session.hpp"
+#include "tachy/app/tcp_link.hpp"
 
 namespace tachy::app {
 
@@ -27,14 +28,15 @@ Server::Server(asio::any_io_executor executor, EventBus& events, ServerConfig co
 
 Server::~Server() { stop(); }
 
-void Server::bind() {
-  const auto address = asio::ip::make_address(config_.listen.host);
-  const asio::ip::tcp::endpoint endpoint(address, config_.listen.port);
-  acceptor_.open(endpoint.protocol());
-  acceptor_.set_option(asio::ip::tcp::acceptor::reuse_address(true));
-  acceptor_.bind(endpoint);
-  acceptor_.listen(asio::socket_base::max_listen_connections);
+void listen_on(asio::ip::tcp::acceptor& acceptor, const ListenAddress& address) {
+  const asio::ip::tcp::endpoint endpoint(asio::ip::make_address(address.host), address.port);
+  acceptor.open(endpoint.protocol());
+  acceptor.set_option(asio::ip::tcp::acceptor::reuse_address(true));
+  acceptor.bind(endpoint);
+  acceptor.listen(asio::socket_base::max_listen_connections);
 }
+
+void Server::bind() { listen_on(acceptor_, config_.listen); }
 
 std::uint16_t Server::port() const { return acceptor_.local_endpoint().port(); }
 
@@ -62,10 +64,20 @@ asio::awaitable<void> Server::run() {
       asio::co_spawn(executor_, reject(std::move(socket)), asio::detached);
       continue;
     }
-    auto session = std::make_shared<Session>(std::move(socket), *this, next_session_id_++);
-    sessions_.insert(session);
-    session->start();
+    adopt(std::make_shared<TcpLink>(std::move(socket), config_.limits.max_line_bytes));
   }
+}
+
+void Server::adopt(std::shared_ptr<SessionLink> link) {
+  auto session = std::make_shared<Session>(std::move(link), *this, next_session_id_++);
+  sessions_.insert(session);
+  session->start();
+}
+
+std::string Server::too_many_clients_text() const {
+  return protocol::serialise(
+      protocol::make_error(nullptr, protocol::AppError::too_many_clients,
+                           "at most " + std::to_string(config_.max_clients) + " clients may connect at once"));
 }
 
 // The refusal is written, the sending side shut down, and whatever the client
@@ -73,11 +85,7 @@ asio::awaitable<void> Server::run() {
 // socket with unread input sends a TCP reset, which can destroy the refusal
 // before the client has read it.
 asio::awaitable<void> Server::reject(asio::ip::tcp::socket socket) {
-  const std::string line =
-      protocol::serialise(protocol::make_error(
-          nullptr, protocol::AppError::too_many_clients,
-          "at most " + std::to_string(config_.max_clients) + " clients may connect at once")) +
-      "\n";
+  const std::string line = too_many_clients_text() + "\n";
   boost::system::error_code ignored;
   rejected_sockets_.insert(&socket);
   asio::steady_timer deadline(executor_, std::chrono::seconds(2));

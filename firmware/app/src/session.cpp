@@ -5,12 +5,10 @@
 
 #include <array>
 #include <boost/asio/as_tuple.hpp>
-#include <boost/asio/buffer.hpp>
 #include <boost/asio/co_spawn.hpp>
 #include <boost/asio/detached.hpp>
 #include <boost/asio/post.hpp>
 #include <boost/asio/use_awaitable.hpp>
-#include <boost/asio/write.hpp>
 
 #include "tachy/app/log.hpp"
 
@@ -20,23 +18,17 @@ namespace asio = boost::asio;
 using protocol::AppError;
 using protocol::RpcFailure;
 
-Session::Session(asio::ip::tcp::socket socket, Server& server, std::uint64_t id)
-    : socket_(std::move(socket)),
+Session::Session(std::shared_ptr<SessionLink> link, Server& server, std::uint64_t id)
+    : link_(std::move(link)),
       server_(server),
       id_(id),
-      framer_(server.config().limits.max_line_bytes),
-      write_signal_(socket_.get_executor(), asio::steady_timer::time_point::max()),
-      idle_timer_(socket_.get_executor()),
+      peer_(link_->peer()),
+      max_text_bytes_(server.config().limits.max_line_bytes),
+      write_signal_(link_->executor(), asio::steady_timer::time_point::max()),
+      idle_timer_(link_->executor()),
       last_received_(std::chrono::steady_clock::now()),
-      pending_signal_(socket_.get_executor(), asio::steady_timer::time_point::max()) {
-  boost::system::error_code ec;
-  const auto endpoint = socket_.remote_endpoint(ec);
-  peer_ = ec ? std::string{"?"} : fmt::format("{}:{}", endpoint.address().to_string(), endpoint.port());
+      pending_signal_(link_->executor(), asio::steady_timer::time_point::max()) {
   authenticated_ = !server.config().token.has_value();
-  // Non-blocking for the direct writes in enqueue(); Asio's own operations
-  // are unaffected.
-  socket_.non_blocking(true, ec);
-  direct_writes_ = !ec;
 }
 
 Session::~Session() = default;
@@ -44,19 +36,21 @@ Session::~Session() = default;
 void Session::start() {
   server_.events().add(this);
   auto self = shared_from_this();
-  asio::co_spawn(socket_.get_executor(), [self]() { return self->read_loop(); }, asio::detached);
-  asio::co_spawn(socket_.get_executor(), [self]() { return self->write_loop(); }, asio::detached);
-  asio::co_spawn(socket_.get_executor(), [self]() { return self->idle_watchdog(); }, asio::detached);
-  asio::co_spawn(socket_.get_executor(), [self]() { return self->request_worker(); }, asio::detached);
+  asio::co_spawn(
+      link_->executor(), [self]() { return self->read_loop(); }, asio::detached);
+  asio::co_spawn(
+      link_->executor(), [self]() { return self->write_loop(); }, asio::detached);
+  asio::co_spawn(
+      link_->executor(), [self]() { return self->idle_watchdog(); }, asio::detached);
+  asio::co_spawn(
+      link_->executor(), [self]() { return self->request_worker(); }, asio::detached);
 }
 
-void Session::close() {
+void Session::close(CloseReason why) {
   if (closed_) return;
   closed_ = true;
   server_.events().remove(this);
-  boost::system::error_code ignored;
-  socket_.shutdown(asio::ip::tcp::socket::shutdown_both, ignored);
-  socket_.close(ignored);
+  link_->close(why);
   write_signal_.cancel();
   pending_signal_.cancel();
   idle_timer_.cancel();
@@ -64,19 +58,10 @@ void Session::close() {
 }
 
 void Session::enqueue(std::string line) {
-  line.push_back('\n');
-  if (direct_writes_ && !writing_ && queue_.empty()) {
-    // Nothing is ahead of this line, so it may go to the kernel at once,
-    // which on a connection that keeps up takes it whole: no wake-up of the
-    // writer, no asynchronous operation (2.3k of tachyd's 23.1k instructions
-    // per system.ping, callgrind). What the kernel does not take goes to the
-    // writer; an error is left for the writer to meet again and close on, so
-    // an event delivered to many sessions never closes one mid-delivery.
-    boost::system::error_code ec;
-    const std::size_t written = socket_.write_some(asio::buffer(line), ec);
-    if (!ec && written == line.size()) return;
-    if (!ec) line.erase(0, written);
-  }
+  link_->frame(line);
+  // Nothing is ahead of this text, so it may go to the kernel at once; what
+  // the kernel does not take goes to the writer.
+  if (!writing_ && queue_.empty() && link_->write_now(line)) return;
   queued_bytes_ += line.size();
   queue_.push_back(std::move(line));
   write_signal_.cancel_one();
@@ -86,7 +71,7 @@ void Session::send(std::string line) {
   if (closed_) return;
   if (queued_bytes_ + line.size() + 1 > server_.config().limits.max_queued_bytes) {
     log_warning("client {} does not read its responses ({} bytes queued): closing", peer_, queued_bytes_);
-    close();
+    close(CloseReason::not_reading);
     return;
   }
   enqueue(std::move(line));
@@ -127,25 +112,13 @@ asio::awaitable<void> Session::write_loop() {
       co_await write_signal_.async_wait(asio::as_tuple(asio::use_awaitable));
       continue;
     }
-    // Write what is queued in one go (up to 64 lines) to keep syscalls few.
-    // The batch stays counted in queued_bytes_ until the kernel took it, so
-    // the limit bounds everything this session holds, not only the queue.
-    std::string batch;
-    std::size_t lines = 0;
-    while (!queue_.empty() && lines < 64) {
-      if (batch.empty()) {
-        batch = std::move(queue_.front());  // one line, the usual case: no copy
-      } else {
-        batch += queue_.front();
-      }
-      queue_.pop_front();
-      ++lines;
-    }
+    // What one write takes stays counted in queued_bytes_ until the kernel
+    // took it, so the limit bounds everything this session holds, not only
+    // the queue.
     writing_ = true;
-    auto [ec, written] = co_await asio::async_write(socket_, asio::buffer(batch), asio::as_tuple(asio::use_awaitable));
-    (void)written;
+    auto [ec, taken] = co_await link_->write(queue_);
     writing_ = false;
-    queued_bytes_ -= batch.size();
+    queued_bytes_ -= taken;
     if (ec) {
       close();
       co_return;
@@ -171,43 +144,39 @@ asio::awaitable<void> Session::idle_watchdog() {
   }
 }
 
-// Read, handle, write: each read takes what the kernel holds (up to 16 KiB),
-// the framer cuts it into lines, and each line is answered or scheduled
-// before the next read. The limits are the framer's (line size), the
-// in-flight count (pipelining) and the output queue (slow readers).
+// Read, handle, write: each read takes what the link completes (the lines of
+// up to 16 KiB on TCP, one message on the WebSocket), and each text is
+// answered or scheduled before the next read. The limits are the link's
+// (text size), the in-flight count (pipelining) and the output queue (slow
+// readers).
 asio::awaitable<void> Session::read_loop() {
   auto self = shared_from_this();
-  std::array<char, 16 * 1024> buffer{};
   std::vector<protocol::FramerEvent> events;
   while (!closed_) {
-    auto [ec, n] = co_await socket_.async_read_some(asio::buffer(buffer), asio::as_tuple(asio::use_awaitable));
-    if (ec == asio::error::eof) {
-      // The client will send nothing more; answer what it sent (a last line
-      // without its newline included), then close.
-      if (auto last = framer_.finish()) {
-        if (auto now = on_framer_event(std::move(*last))) co_await handle_parsed(std::move(*now));
-      }
-      input_closed_ = true;
-      close_if_drained();
-      co_return;
-    }
-    if (ec) {
+    events.clear();
+    const ReadStatus status = co_await link_->read(events);
+    if (closed_) co_return;
+    if (status == ReadStatus::failed) {
       close();
       co_return;
     }
     last_received_ = std::chrono::steady_clock::now();
-    events.clear();
-    framer_.feed(std::string_view(buffer.data(), n), events);
     for (auto& event : events) {
       if (auto now = on_framer_event(std::move(event))) co_await handle_parsed(std::move(*now));
       if (closed_) co_return;
+    }
+    if (status == ReadStatus::ended) {
+      // The client will send nothing more; answer what it sent, then close.
+      input_closed_ = true;
+      close_if_drained();
+      co_return;
     }
   }
 }
 
 std::optional<protocol::ParsedLine> Session::on_framer_event(protocol::FramerEvent event) {
   if (auto* too_long = std::get_if<protocol::LineTooLong>(&event)) {
-    send(protocol::serialise(protocol::make_line_too_long(framer_.max_line_bytes(), too_long->discarded_bytes)));
+    send(protocol::serialise(protocol::make_line_too_long(max_text_bytes_, too_long->discarded_bytes)));
     return std::nullopt;
   }
   protocol::ParsedLine parsed = protocol::parse_line(std::get<std::string>(event));
@@ -245,7 +214,7 @@ std::optional<protocol::ParsedLine> Session::on_framer_event(protocol::FramerEve
     case Dispatch::own_task: {
       auto self = shared_from_this();
       asio::co_spawn(
-          socket_.get_executor(),
+          link_->executor(),
           [self, parsed = std::move(parsed)]() mutable { return self->handle_parsed(std::move(parsed)); },
           asio::detached);
       return std::nullopt;
@@ -307,7 +276,7 @@ asio::awaitable<void> Session::run_batch(const protocol::ParsedLine& parsed) {
   std::string reply = "[";
   bool empty = true;
   for (const auto& item : parsed.items) {
-    co_await asio::post(socket_.get_executor(), asio::use_awaitable);
+    co_await asio::post(link_->executor(), asio::use_awaitable);
     if (closed_) co_return;  // nobody can receive the answers
     std::optional<std::string> response;
     if (const auto* rejection = std::get_if<protocol::Rejection>(&item)) {
@@ -322,7 +291,7 @@ asio::awaitable<void> Session::run_batch(const protocol::ParsedLine& parsed) {
     if (reply.size() + 1 > max_reply_bytes) {
       log_warning("client {}: the reply to its batch of {} passed {} bytes: closing", peer_, parsed.items.size(),
                   max_reply_bytes);
-      close();
+      close(CloseReason::not_reading);
       co_return;
     }
   }

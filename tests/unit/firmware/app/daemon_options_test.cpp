@@ -21,6 +21,22 @@ TEST_CASE("defaults: loopback 7870, simulated lab instrument") {
   CHECK(o.hal == HalKind::sim);
   CHECK(o.scene == "lab");
   CHECK(o.profile == "ms60-like");
+  CHECK_FALSE(o.http.has_value());
+}
+
+TEST_CASE("--http is parsed like --listen and refused when it is no HOST:PORT") {
+  const auto parsed = parse_daemon_options({"--http", "127.0.0.1:7880"});
+  REQUIRE(std::holds_alternative<DaemonOptions>(parsed));
+  const auto& http = std::get<DaemonOptions>(parsed).http;
+  REQUIRE(http.has_value());
+  CHECK(http->host == "127.0.0.1");
+  CHECK(http->port == 7880);
+  for (const auto& bad : {"7880", "host:99999", ""}) {
+    const auto refused = parse_daemon_options({"--http", bad});
+    REQUIRE(std::holds_alternative<ParseExit>(refused));
+    CHECK(std::get<ParseExit>(refused).exit_code == 2);
+    CHECK(std::get<ParseExit>(refused).text.find("--http") != std::string::npos);
+  }
 }
 
 TEST_CASE("options are parsed") {

@@ -14,6 +14,7 @@
 #include "tachy/app/controller.hpp"
 #include "tachy/app/daemon_options.hpp"
 #include "tachy/app/event_bus.hpp"
+#include "tachy/app/http_server.hpp"
 #include "tachy/app/instrument_model_store.hpp"
 #include "tachy/app/journal_file.hpp"
 #include "tachy/app/methods.hpp"
@@ -40,10 +41,16 @@ class Daemon {
 
   /// Binds the listening socket and starts accepting; throws on bind errors.
   void start();
+  /// Binds and starts the HTTP port when --http is given; throws on bind errors.
+  void start_http();
   /// Stops accepting, closes every connection and cancels the angles stream.
   void stop();
 
   std::uint16_t port() const { return server_->port(); }
+  /// The HTTP port, when --http is given (after start_http()).
+  std::optional<std::uint16_t> http_port() const {
+    return http_ ? std::optional<std::uint16_t>(http_->port()) : std::nullopt;
+  }
   Controller& controller() { return *controller_; }
   Server& server() { return *server_; }
   JournalFile& journal() { return *journal_; }
@@ -69,6 +76,7 @@ class Daemon {
   std::unique_ptr<EventBus> events_;
   std::unique_ptr<Controller> controller_;
   std::unique_ptr<Server> server_;
+  std::unique_ptr<HttpServer> http_;  ///< --http, or none
   std::unique_ptr<Services> services_;
 };
 

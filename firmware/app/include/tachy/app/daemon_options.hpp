@@ -28,6 +28,8 @@ struct StationOption {
 
 struct DaemonOptions {
   ListenAddress listen;
+  /// --http: the status page and the JSON-RPC WebSocket (/rpc); off when unset.
+  std::optional<ListenAddress> http;
   HalKind hal = HalKind::sim;
   std::string scene = "lab";          ///< built-in scene name or a mesh file
   std::string profile = "ms60-like";  ///< built-in profile name or a JSON file

@@ -24,6 +24,7 @@
 namespace tachy::app {
 
 class Session;
+class SessionLink;
 
 struct SessionLimits {
   std::size_t max_line_bytes = 64 * 1024;  ///< longer lines answer line_too_long
@@ -51,6 +52,10 @@ struct ServerConfig {
 /// defaults above) to `config`.
 void apply_connection_options(const DaemonOptions& options, ServerConfig& config);
 
+/// Opens, binds and listens `acceptor` on `address` (port 0 picks a free
+/// one); throws on failure.
+void listen_on(boost::asio::ip::tcp::acceptor& acceptor, const ListenAddress& address);
+
 using MethodTable = protocol::MethodRegistry<Session, boost::asio::awaitable<protocol::Outcome>>;
 
 class Server {
@@ -72,6 +77,13 @@ class Server {
   std::uint16_t port() const;
   /// Accepts clients until stop().
   boost::asio::awaitable<void> run();
+  /// Whether another session may start (fewer than max_clients are open).
+  bool has_room() const { return !stopping_ && sessions_.size() < config_.max_clients; }
+  /// Starts a session on a connection another transport accepted (the
+  /// WebSocket of the HTTP port); the caller checked has_room().
+  void adopt(std::shared_ptr<SessionLink> link);
+  /// The error a connection beyond max_clients is told, serialised.
+  std::string too_many_clients_text() const;
   /// Closes the acceptor and every connection.
   void stop();
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// One client connection: reads lines, runs requests, writes responses and
-// events through a bounded queue.
+// One client connection, whichever transport carries it (session_link.hpp:
+// lines on TCP, text messages on the WebSocket): reads JSON texts, runs
+// requests, writes responses and events through a bounded queue.
 //
 // Order: requests on one connection run one after another in the order they
 // arrived (so a script piping move, then measure, into nc measures where it
@@ -12,18 +13,18 @@
 // written in one go; stop and cancel, which may wait for the instrument, run
 // as tasks of their own, so the lines after them are read meanwhile.
 //
-// Answers go to the kernel at once when nothing is queued ahead of them; the
-// write loop takes over only what the kernel does not take.
+// Answers go to the kernel at once when nothing is queued ahead of them and
+// the link can (TCP); the write loop takes over only what the kernel does not
+// take.
 //
 // A client that half-closes (shutdown of its sending side, as `nc -q` does)
 // still gets every answer: the connection closes once the requests it sent
 // are answered and the answers are written.
 #pragma once
 
-#include <boost/asio/awaitable.hpp>
-#include <boost/asio/ip/tcp.hpp>
-#include <boost/asio/steady_timer.hpp>
 #include <array>
+#include <boost/asio/awaitable.hpp>
+#include <boost/asio/steady_timer.hpp>
 #include <chrono>
 #include <cstdint>
 #include <deque>
@@ -33,18 +34,18 @@
 
 #include "tachy/app/event_bus.hpp"
 #include "tachy/app/server.hpp"
+#include "tachy/app/session_link.hpp"
 #include "tachy/protocol/json_rpc.hpp"
-#include "tachy/protocol/line_framer.hpp"
 
 namespace tachy::app {
 
 class Session final : public std::enable_shared_from_this<Session>, public EventSubscriber {
  public:
-  Session(boost::asio::ip::tcp::socket socket, Server& server, std::uint64_t id);
+  Session(std::shared_ptr<SessionLink> link, Server& server, std::uint64_t id);
   ~Session() override;
 
   void start();
-  void close();
+  void close(CloseReason why = CloseReason::going_away);
 
   std::uint64_t id() const { return id_; }
   std::string peer() const { return peer_; }
@@ -64,8 +65,8 @@ class Session final : public std::enable_shared_from_this<Session>, public Event
   std::size_t queued_bytes() const { return queued_bytes_; }
   void deliver_event(Topic topic, const std::string& line) override;
 
-  /// Queues a line (a response) for sending; closes the connection when the
-  /// client has stopped reading so far that it does not fit.
+  /// Queues a JSON text (a response) for sending; closes the connection when
+  /// the client has stopped reading so far that it does not fit.
   void send(std::string line);
 
  private:
@@ -91,15 +92,14 @@ class Session final : public std::enable_shared_from_this<Session>, public Event
   std::optional<protocol::RpcFailure> admit(const protocol::MethodInfo& info) const;
   void enqueue(std::string line);
 
-  boost::asio::ip::tcp::socket socket_;
+  std::shared_ptr<SessionLink> link_;
   Server& server_;
   std::uint64_t id_;
   std::string peer_;
-  protocol::LineFramer framer_;
-  std::deque<std::string> queue_;
+  std::size_t max_text_bytes_;     ///< the line (message) limit when accepted
+  std::deque<std::string> queue_;  ///< framed texts
   std::size_t queued_bytes_ = 0;
-  bool writing_ = false;        ///< the writer has a batch in flight
-  bool direct_writes_ = false;  ///< the socket is non-blocking: enqueue() may write itself
+  bool writing_ = false;  ///< the writer has a batch in flight
   boost::asio::steady_timer write_signal_;
   boost::asio::steady_timer idle_timer_;
   std::chrono::steady_clock::time_point last_received_;
