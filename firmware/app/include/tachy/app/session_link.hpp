@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <deque>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tachy/protocol/line_framer.hpp"
