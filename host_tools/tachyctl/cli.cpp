@@ -80,11 +80,14 @@ constexpr std::size_t kConfirmGridPoints = 1000;
 
 /// A direction typed by the user (move, corner), checked in the user's unit
 /// before anything is sent: Hz within a turn either way, V in face I.
-void check_direction(double hz, double v, AngleUnit unit) {
+/// A direction in face I, or in either face where `face_two` allows it (a move).
+void check_direction(double hz, double v, AngleUnit unit, bool face_two = false) {
   const double turn = 2.0 * std::numbers::pi;
   if (auto bad = angle_out_of_range("hz", hz, unit, -turn, turn, false)) throw Exit{kExitUsage, *bad};
-  if (auto bad = angle_out_of_range("v", v, unit, 0.0, std::numbers::pi, false,
-                                    " (face I: 0 is the zenith, half a turn the nadir; tachy measures in face I)")) {
+  if (auto bad = angle_out_of_range("v", v, unit, 0.0, face_two ? turn : std::numbers::pi, false,
+                                    face_two ? " (face I: 0 is the zenith, half a turn the nadir; face II beyond it)"
+                                             : " (face I: 0 is the zenith, half a turn the nadir; tachy measures in "
+                                               "face I)")) {
     throw Exit{kExitUsage, *bad};
   }
 }
@@ -211,7 +214,8 @@ int run_command(const std::vector<std::string>& args, Global& g, std::ostream& o
   double move_hz = 0.0;
   double move_v = 0.0;
   move->add_option("hz", move_hz, "horizontal angle")->required();
-  move->add_option("v", move_v, "zenith angle (face I: 0 up … half a turn down)")->required();
+  move->add_option("v", move_v, "zenith angle (face I: 0 up … half a turn down; face II: beyond half a turn)")
+      ->required();
   auto* measure = cli.add_subcommand("measure", "one EDM shot along the line of sight");
   std::string mode = "standard";
   measure->add_option("--mode", mode, "standard, fast, tracking or average")
@@ -332,6 +336,7 @@ int run_command(const std::vector<std::string>& args, Global& g, std::ostream& o
   std::vector<GroupCommand> groups = add_registration_commands(cli);
   for (auto& command : add_calibrate_command(cli)) groups.push_back(std::move(command));
   for (auto& command : add_snapshot_command(cli)) groups.push_back(std::move(command));
+  for (auto& command : add_faces_command(cli)) groups.push_back(std::move(command));
 
   try {
     // CLI11 wants argv; args excludes the program name.
@@ -357,7 +362,7 @@ int run_command(const std::vector<std::string>& args, Global& g, std::ostream& o
   } else if (*angles) {
     print_as(g, session.call("instrument.angles"), reading);
   } else if (*move) {
-    check_direction(move_hz, move_v, g.unit);
+    check_direction(move_hz, move_v, g.unit, true);
     session.take_control();
     print_as(g, session.call("instrument.move", {{"hz", u(move_hz)}, {"v", u(move_v)}}), reading);
   } else if (*measure) {

@@ -88,5 +88,7 @@ std::vector<GroupCommand> add_registration_commands(CLI::App& cli);
 std::vector<GroupCommand> add_calibrate_command(CLI::App& cli);
 /// snapshot (snapshot_command.cpp).
 std::vector<GroupCommand> add_snapshot_command(CLI::App& cli);
+/// faces (faces_command.cpp).
+std::vector<GroupCommand> add_faces_command(CLI::App& cli);
 
 }  // namespace tachyctl

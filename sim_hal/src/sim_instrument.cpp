@@ -279,6 +279,22 @@ void SimInstrument::async_move_to(double hz_rad, double v_rad, hal::Timeout time
   }
   if (reject_if_unavailable(handler)) return;
   const std::uint64_t index = next_index_++;
+  slew_to(hz_rad, v_rad, index, timeout, std::move(handler));
+}
+
+void SimInstrument::async_change_face(hal::Timeout timeout, hal::Handler<hal::MoveResult> handler) {
+  if (reject_if_unavailable(handler)) return;
+  const std::uint64_t index = next_index_++;
+  // The instrument commands its own encoders to the other face of where the
+  // axes are; the profile's kinematics then gives that pose its true line of
+  // sight, so the face II shot carries the profile's collimation and index
+  // errors with the opposite sign.
+  slew_to(geometry::wrap_two_pi(true_hz_rad_ + geometry::kPi), geometry::kTwoPi - true_v_rad_, index, timeout,
+          std::move(handler));
+}
+
+void SimInstrument::slew_to(double hz_rad, double v_rad, std::uint64_t index, hal::Timeout timeout,
+                            hal::Handler<hal::MoveResult> handler) {
   if (fault_ == SimFault::motor_error) {
     start<hal::MoveResult>(std::move(handler), timeout, profile_.timing.query_s, []() -> hal::Result<hal::MoveResult> {
       return error(hal::ErrorCode::motor_error, "simulated servo fault: the axes did not move");

@@ -60,12 +60,12 @@ TEST_CASE("instrument.laser switches the pointer on and off") {
   CHECK(error_code_of(client->call("instrument.laser")) == "invalid_params");
 }
 
-TEST_CASE("instrument.move refuses face II zenith angles naming params.v") {
+TEST_CASE("instrument.move takes face II, refuses a zenith angle off the circle naming params.v") {
   DaemonFixture daemon;
   auto client = daemon.connect();
   expect_ok(client->call("control.acquire"));
   const auto before = expect_ok(client->call("instrument.angles"));
-  for (const double v : {3.2, 4.5, 6.2, -0.1}) {
+  for (const double v : {6.3, 7.0, -0.1}) {
     CAPTURE(v);
     const auto error = expect_error(client->call("instrument.move", {{"hz", 1.0}, {"v", v}}));
     CHECK(error.code == -32602);
@@ -77,10 +77,10 @@ TEST_CASE("instrument.move refuses face II zenith angles naming params.v") {
   // Hz wraps at 2π, and encoder noise near 0 may read just below 2π.
   const double hz_change = std::remainder(after["hz"].get<double>() - before["hz"].get<double>(), 2 * 3.141592653589793);
   CHECK(std::abs(hz_change) < 1e-4);
-  // The face I equivalent of (1.0, 4.5) is (1.0 + π, 2π − 4.5), and is accepted.
-  const auto moved = expect_ok(client->call("instrument.move", {{"hz", 1.0 + 3.141592653589793}, {"v", 6.283185307179586 - 4.5}}));
-  CHECK(moved["v"].get<double>() == doctest::Approx(6.283185307179586 - 4.5).epsilon(1e-4));
-  // Scans take face I only too.
+  // Face II is aimed in face II, not turned into its face I twin.
+  const auto moved = expect_ok(client->call("instrument.move", {{"hz", 1.0}, {"v", 4.5}}));
+  CHECK(moved["v"].get<double>() == doctest::Approx(4.5).epsilon(1e-4));
+  // Scans take face I only.
   CHECK(error_code_of(client->call("scan.points", {{"targets", {{{"hz", 1.0}, {"v", 4.5}}}}})) == "invalid_params");
   CHECK(error_code_of(client->call("scan.circle", {{"radius_rad", 0.05}, {"points", 4}, {"center_v", 4.5}})) ==
         "invalid_params");

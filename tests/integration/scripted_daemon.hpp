@@ -35,6 +35,7 @@
 #include "tachy/app/protocol_shapes.hpp"
 #include "tachy/app/server.hpp"
 #include "tachy/app/session.hpp"
+#include "tachy/geometry/angles.hpp"
 #include "tachy/hal/instrument.hpp"
 #include "tachy/protocol_client/client.hpp"
 
@@ -86,6 +87,13 @@ class ScriptedInstrument final : public hal::Instrument {
     if (!next_error_) {
       hz_rad_ = hz_rad;
       v_rad_ = v_rad;
+    }
+    complete(std::move(handler), hal::MoveResult{hal::Angles{hz_rad_, v_rad_, clock_.now()}, {}});
+  }
+  void async_change_face(hal::Timeout, hal::Handler<hal::MoveResult> handler) override {
+    if (!next_error_) {
+      hz_rad_ = geometry::wrap_two_pi(hz_rad_ + geometry::kPi);
+      v_rad_ = geometry::kTwoPi - v_rad_;
     }
     complete(std::move(handler), hal::MoveResult{hal::Angles{hz_rad_, v_rad_, clock_.now()}, {}});
   }

@@ -401,12 +401,16 @@ TEST_CASE("tachyctl cad upload of a millimetre model without --unit-scale is ref
 
 TEST_CASE("tachyctl checks what a new user types in the user's unit before anything moves") {
   DaemonFixture daemon;
-  const auto face_two = tachyctl_run(daemon, {"move", "30", "200"});
-  CHECK(face_two.code == 2);
-  CHECK(face_two.err.find("v must be between 0° and 180°, got 200°") != std::string::npos);
-  CHECK(face_two.err.find("face I") != std::string::npos);
-  const auto gon = tachyctl_run(daemon, {"--unit", "gon", "move", "30", "250"});
-  CHECK(gon.err.find("between 0 gon and 200 gon, got 250 gon") != std::string::npos);
+  const auto off_circle = tachyctl_run(daemon, {"move", "30", "370"});
+  CHECK(off_circle.code == 2);
+  CHECK(off_circle.err.find("v must be between 0° and 360°, got 370°") != std::string::npos);
+  CHECK(off_circle.err.find("face II") != std::string::npos);
+  const auto gon = tachyctl_run(daemon, {"--unit", "gon", "move", "30", "450"});
+  CHECK(gon.err.find("between 0 gon and 400 gon, got 450 gon") != std::string::npos);
+  // A corner is measured in face I.
+  const auto corner_two = tachyctl_run(daemon, {"corner", "direct", "30", "200"});
+  CHECK(corner_two.code == 2);
+  CHECK(corner_two.err.find("v must be between 0° and 180°, got 200°") != std::string::npos);
   const auto radius = tachyctl_run(daemon, {"scan", "circle", "--radius", "50"});
   CHECK(radius.code == 2);
   CHECK(radius.err.find("--radius must be between 0° and 45° (exclusive), got 50°") != std::string::npos);
@@ -508,4 +512,19 @@ TEST_CASE("tachyctl --unit dms takes ddd.mmss and shows degrees, minutes and sec
   CHECK(bad.err.find("not ddd.mmss") != std::string::npos);
   const auto face_two = tachyctl_run(daemon, {"--unit", "dms", "move", "30", "200.3000"});
   CHECK(face_two.err.find("between 0°00'00.0\" and 180°00'00.0\", got 200°30'00.0\"") != std::string::npos);
+}
+
+TEST_CASE("tachyctl faces measures in two faces and prints the session summary in the user's unit") {
+  DaemonFixture daemon;
+  CHECK(tachyctl_run(daemon, {"move", "30", "80"}).code == 0);
+  const auto measured = tachyctl_run(daemon, {"faces", "measure"});
+  CHECK(measured.code == 0);
+  CHECK(measured.out.find("face difference: c ") != std::string::npos);
+  CHECK(measured.out.find("journal #") != std::string::npos);
+  const auto summary = tachyctl_run(daemon, {"--unit", "gon", "faces", "summary"});
+  CHECK(summary.code == 0);
+  CHECK(summary.out.find("two-face measurements: 1") != std::string::npos);
+  CHECK(summary.out.find("gon") != std::string::npos);
+  const auto turned = tachyctl_run(daemon, {"faces", "change"});
+  CHECK(turned.code == 0);
 }

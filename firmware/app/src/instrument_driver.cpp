@@ -48,6 +48,7 @@ void InstrumentDriver::apply(core::Transition transition, std::optional<RpcFailu
   const core::Overloaded carry_out{
       // The coroutine that asked for the operation performs it.
       [](const core::StartMove&) {},
+      [](const core::StartFaceChange&) {},
       [](const core::StartOperation&) {},
       [&](const core::StartJob& e) { sink_.start_job(e.job_id); },
       [&](const core::CancelJob& e) { sink_.cancel_running_job(e.job_id); },

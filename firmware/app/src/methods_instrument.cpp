@@ -13,6 +13,7 @@
 #include "tachy/app/methods.hpp"
 #include "tachy/app/protocol_shapes.hpp"
 #include "tachy/app/session.hpp"
+#include "tachy/app/two_face_shot.hpp"
 #include "tachy/geometry/angles.hpp"
 #include "tachy/hal/png.hpp"
 #include "tachy/protocol/base64.hpp"
@@ -67,29 +68,60 @@ void register_instrument_methods(MethodTable& methods, Services& services) {
                 if (auto failure = p.finish()) co_return *failure;
                 co_return to_outcome(co_await controller.angles(), angles_json);
               });
-  // V is a face I zenith angle in [0, π], as for every scan.* direction: the
-  // HAL contract is face I, and silently turning a face II angle (V > π) into
-  // Hz ± π, 2π − V would hide from a surveyor that no two-face measurement
-  // took place. So V > π is refused, naming params.v.
-  methods.add({"instrument.move", "turn to {hz, v} (radians, face I: v in [0, π]) and settle", true, true},
+  // V is the zenith angle of the telescope's circle: face I in [0, π], face
+  // II in (π, 2π) (hal/instrument.hpp). A face II direction is aimed in face
+  // II, never turned silently into its face I twin: whether two faces were
+  // measured is the surveyor's decision.
+  methods.add({"instrument.move", "turn to {hz, v} (radians; face I: v in [0, π], face II: v in (π, 2π)) and settle",
+               true, true},
               {s::object({{"hz", s::number_in(-geometry::kTwoPi, geometry::kTwoPi)},
-                          {"v", s::number_in(0.0, geometry::kPi)}}),
+                          {"v", s::number_in(0.0, geometry::kTwoPi)}}),
                move_result_schema()},
               [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
                 ParamReader p{params};
                 const double hz = p.number_in("hz", -geometry::kTwoPi, geometry::kTwoPi);
-                const double v = p.number_in("v", 0.0, geometry::kPi);
+                const double v = p.number_in("v", 0.0, geometry::kTwoPi);
                 if (auto failure = p.finish()) co_return *failure;
                 co_return to_outcome(co_await controller.move(geometry::wrap_two_pi(hz), v), move_json);
               });
+  methods.add({"instrument.change_face",
+               "transit the telescope to the other face: (hz, v) -> (hz + pi, 2 pi - v) as the instrument reads it",
+               true, true},
+              {s::no_params(), move_result_schema()},
+              [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+                ParamReader p{params};
+                if (auto failure = p.finish()) co_return *failure;
+                co_return to_outcome(co_await controller.change_face(), move_json);
+              });
   methods.add({"instrument.measure",
-               "one EDM shot {mode?: standard|fast|tracking|average} → hz, v, d, point (journalled first)", true, true},
-              {s::object({}, {{"mode", optional_param(edm_mode_schema())}}), s::ref(shape::kMeasurement)},
+               "one EDM shot {mode?: standard|fast|tracking|average, faces?: 1|2} → hz, v, d, point (journalled "
+               "first); faces 2: a shot in each face, their mean and face difference, back in face I",
+               true, true},
+              {s::object({},
+                         {{"mode", optional_param(edm_mode_schema())}, {"faces", optional_param(s::integer_in(1, 2))}}),
+               s::any_of({s::ref(shape::kMeasurement), two_face_measurement_schema()})},
               [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
                 ParamReader p{params};
                 const hal::EdmMode mode = read_edm_mode(p, "mode");
+                const auto faces = p.optional_integer("faces", 1, 2);
                 if (auto failure = p.finish()) co_return *failure;
+                if (faces.value_or(1) == 2)
+                  co_return to_outcome(co_await controller.measure_two_faces(mode), two_face_json);
                 co_return to_outcome(co_await controller.measure(mode), measure_json);
+              });
+  methods.add({"instrument.faces.summary",
+               "the face I/II differences of this session's two-face measurements {clear?: bool}: count, mean "
+               "collimation and index error with standard deviations and standard errors",
+               false, true},
+              {s::object({}, {{"clear", optional_param(s::boolean())}}), face_summary_schema()},
+              [&controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+                ParamReader p{params};
+                const bool clear = p.optional_boolean("clear").value_or(false);
+                if (auto failure = p.finish()) co_return *failure;
+                nlohmann::json out = face_summary_json(controller.face_summary());
+                if (clear) controller.clear_face_summary();
+                out["cleared"] = clear;
+                co_return out;
               });
   methods.add({"instrument.laser", "switch the visible laser pointer {on}", true, true},
               {s::object({{"on", s::boolean()}}), s::object({{"on", s::boolean()}})},

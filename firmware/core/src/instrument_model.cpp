@@ -26,6 +26,18 @@ AimResult face_one_solution(double hz_rad, double v_rad, double residual, int it
   return AimSolution{geometry::wrap_two_pi(hz_rad), v_rad, residual, iterations};
 }
 
+/// A direction asked for in face II (V in (π, 2π)) is solved in face II.
+AimResult solution_in_face(bool face_two, double hz_rad, double v_rad, double residual, int iterations) {
+  if (!face_two) return face_one_solution(hz_rad, v_rad, residual, iterations);
+  if (!(v_rad > geometry::kPi && v_rad < geometry::kTwoPi)) {
+    return AimError{"outside_face_two",
+                    fmt::format("the corrected line of sight reaches this direction only at V = {} rad, outside face "
+                                "II (π, 2π)",
+                                v_rad)};
+  }
+  return AimSolution{geometry::wrap_two_pi(hz_rad), v_rad, residual, iterations};
+}
+
 }  // namespace
 
 Eigen::Vector3d InstrumentModel::point(const geometry::Polar& reading) const {
@@ -47,7 +59,8 @@ AimResult InstrumentModel::aim_direction(double hz_rad, double v_rad) const {
   if (!std::isfinite(hz_rad) || !std::isfinite(v_rad)) {
     return AimError{"invalid_input", "the direction to aim at is not finite"};
   }
-  if (!chain_) return face_one_solution(hz_rad, v_rad, 0.0, 0);
+  const bool face_two = v_rad > geometry::kPi;
+  if (!chain_) return solution_in_face(face_two, hz_rad, v_rad, 0.0, 0);
   const Eigen::Vector3d target = geometry::direction_from_angles(hz_rad, v_rad);
   // Gauss–Newton on r(q) = los(q) − target from the nominal answer: the
   // chain departs from eqn. 4.4 by fractions of a milliradian, so a few
@@ -59,7 +72,9 @@ AimResult InstrumentModel::aim_direction(double hz_rad, double v_rad) const {
   for (int iteration = 0; iteration <= kMaxIterations; ++iteration) {
     const Eigen::Vector3d los = line_of_sight(q.x(), q.y());
     const double residual = angle_between(los, target);
-    if (residual <= kAimDirectionToleranceRad) return face_one_solution(q.x(), q.y(), residual, iteration);
+    if (residual <= kAimDirectionToleranceRad) {
+      return solution_in_face(face_two, q.x(), q.y(), residual, iteration);
+    }
     if (iteration == kMaxIterations) break;
     Eigen::Matrix<double, 3, 2> J;
     J.col(0) = (line_of_sight(q.x() + kStepRad, q.y()) - line_of_sight(q.x() - kStepRad, q.y())) / (2 * kStepRad);

@@ -9,8 +9,8 @@ namespace tachy::core {
 namespace {
 
 bool is_command(const Event& event) {
-  return std::holds_alternative<MoveRequested>(event) || std::holds_alternative<OperationRequested>(event) ||
-         std::holds_alternative<JobStartRequested>(event);
+  return std::holds_alternative<MoveRequested>(event) || std::holds_alternative<FaceChangeRequested>(event) ||
+         std::holds_alternative<OperationRequested>(event) || std::holds_alternative<JobStartRequested>(event);
 }
 
 /// Builds a transition effect by effect (an initializer list of variants
@@ -58,23 +58,27 @@ Transition finish(const std::optional<hal::Error>& error) {
 }
 
 Transition from_idle(const Idle& state, const Event& event) {
-  return std::visit(
-      Overloaded{
-          [](const MoveRequested& e) -> Transition {
-            return to(Moving{}, StartMove{e.hz_rad, e.v_rad}, PublishState{});
-          },
-          [](const OperationRequested& e) -> Transition {
-            return to(Operating{e.operation}, StartOperation{e.operation}, PublishState{});
-          },
-          [](const JobStartRequested& e) -> Transition {
-            return to(JobRunning{e.job_id}, StartJob{e.job_id}, PublishState{});
-          },
-          // Stopping an idle instrument still halts the motors (e.g. a manual turn).
-          [](const StopRequested&) -> Transition { return to(Stopping{}, StopInstrument{}, PublishState{}); },
-          [](const LinkLost& e) -> Transition { return lose_link(e.error); },
-          [&](const auto&) -> Transition { return unchanged(state); },
-      },
-      event);
+  return std::visit(Overloaded{
+                        [](const MoveRequested& e) -> Transition {
+                          return to(Moving{}, StartMove{e.hz_rad, e.v_rad}, PublishState{});
+                        },
+                        [](const FaceChangeRequested&) -> Transition {
+                          return to(Moving{}, StartFaceChange{}, PublishState{});
+                        },
+                        [](const OperationRequested& e) -> Transition {
+                          return to(Operating{e.operation}, StartOperation{e.operation}, PublishState{});
+                        },
+                        [](const JobStartRequested& e) -> Transition {
+                          return to(JobRunning{e.job_id}, StartJob{e.job_id}, PublishState{});
+                        },
+                        // Stopping an idle instrument still halts the motors (e.g. a manual turn).
+                        [](const StopRequested&) -> Transition {
+                          return to(Stopping{}, StopInstrument{}, PublishState{});
+                        },
+                        [](const LinkLost& e) -> Transition { return lose_link(e.error); },
+                        [&](const auto&) -> Transition { return unchanged(state); },
+                    },
+                    event);
 }
 
 Transition from_operation(const State& state, const Event& event) {
@@ -196,6 +200,7 @@ std::string_view state_name(const State& state) {
 std::string_view event_name(const Event& event) {
   return std::visit(Overloaded{
                         [](const MoveRequested&) { return std::string_view{"move_requested"}; },
+                        [](const FaceChangeRequested&) { return std::string_view{"face_change_requested"}; },
                         [](const OperationRequested&) { return std::string_view{"operation_requested"}; },
                         [](const JobStartRequested&) { return std::string_view{"job_start_requested"}; },
                         [](const StopRequested&) { return std::string_view{"stop_requested"}; },

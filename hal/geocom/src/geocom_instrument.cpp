@@ -398,6 +398,39 @@ void GeoComInstrument::async_move_to(double hz_rad, double v_rad, hal::Timeout t
 }
 
 GeoComInstrument::Op<hal::MoveResult> GeoComInstrument::do_move(std::uint64_t op, double hz_rad, double v_rad) {
+  auto done = co_await do_positioning(op, rpc::kAutMakePositioning, params(hz_rad, v_rad, options_.pos_mode, 0, 0));
+  if (!done) co_return done.error();
+  hal::MoveResult result;
+  result.instrument_duration = *done;
+  if (options_.read_angles_after_move) {
+    auto reached = co_await read_angles(op);
+    if (!reached) co_return reached.error();
+    result.reached = *reached;
+  } else {
+    result.reached = hal::Angles{hz_rad, v_rad, clock_.now()};
+  }
+  co_return result;
+}
+
+void GeoComInstrument::async_change_face(hal::Timeout timeout, hal::Handler<hal::MoveResult> handler) {
+  run<hal::MoveResult>(OpKind::move, timeout, std::move(handler),
+                       [this](std::uint64_t op) { return do_change_face(op); });
+}
+
+GeoComInstrument::Op<hal::MoveResult> GeoComInstrument::do_change_face(std::uint64_t op) {
+  // AUT_ChangeFace(PosMode, ATRMode, bDummy): ATR off (0), as for every
+  // positioning; the instrument turns to the other face of where it points.
+  auto done = co_await do_positioning(op, rpc::kAutChangeFace, params(options_.pos_mode, 0, 0));
+  if (!done) co_return done.error();
+  // The target is the instrument's own (Hz + π, 2π − V), so the reading
+  // there is the only statement of where the axes are.
+  auto reached = co_await read_angles(op);
+  if (!reached) co_return reached.error();
+  co_return hal::MoveResult{*reached, *done};
+}
+
+GeoComInstrument::Op<std::chrono::duration<double>> GeoComInstrument::do_positioning(std::uint64_t op, const Rpc& rpc,
+                                                                                     std::vector<Param> request) {
   auto id = co_await ensure_identity(op);
   if (!id) co_return id.error();
   if (!id->capabilities.motorized) {
@@ -405,12 +438,10 @@ GeoComInstrument::Op<hal::MoveResult> GeoComInstrument::do_move(std::uint64_t op
   }
   if (auto prepared = co_await prepare_connection(op, *id); !prepared) co_return prepared.error();
   const auto started = SteadyTime::now();
-  const Rpc& rpc = rpc::kAutMakePositioning;
   // The instrument answers within its positioning timeout (8704 when the
   // axes did not arrive in time); the attempt waits that long plus the link.
   const auto positioning_wait = positioning_timeout_.value_or(kLongestPositioningTimeout);
-  auto reply = co_await call(op, rpc, params(hz_rad, v_rad, options_.pos_mode, 0, 0), CallClass::positioning, {},
-                             positioning_wait);
+  auto reply = co_await call(op, rpc, std::move(request), CallClass::positioning, {}, positioning_wait);
   if (!reply) co_return reply.error();
   if (reply->rc == grc::kAutTimeout) {
     hal::Error e = error_from_return_code(reply->rc, rpc.name);
@@ -424,16 +455,7 @@ GeoComInstrument::Op<hal::MoveResult> GeoComInstrument::do_move(std::uint64_t op
     co_return e;
   }
   if (auto j = judge(*reply, rpc, 0); !j) co_return j.error();
-  hal::MoveResult result;
-  result.instrument_duration = SteadyTime::now() - started;
-  if (options_.read_angles_after_move) {
-    auto reached = co_await read_angles(op);
-    if (!reached) co_return reached.error();
-    result.reached = *reached;
-  } else {
-    result.reached = hal::Angles{hz_rad, v_rad, clock_.now()};
-  }
-  co_return result;
+  co_return std::chrono::duration<double>(SteadyTime::now() - started);
 }
 
 void GeoComInstrument::async_measure(hal::EdmMode mode, hal::Timeout timeout, hal::Handler<hal::Measurement> handler) {

@@ -3,6 +3,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <boost/asio/io_context.hpp>
 #include <cmath>
 #include <memory>
@@ -490,4 +491,83 @@ TEST_CASE("noise that makes a distance negative or infinite is the instrument's 
     }
     CHECK(faults > 0);
   }
+}
+
+namespace {
+
+hal::Result<hal::MoveResult> change_face(boost::asio::io_context& io, SimInstrument& sim,
+                                         hal::Timeout timeout = kLong) {
+  return run_op<hal::MoveResult>(io, [&](auto h) { sim.async_change_face(timeout, std::move(h)); });
+}
+
+}  // namespace
+
+TEST_CASE("a face change turns to Hz + pi and 2 pi - V in the slew time and back again") {
+  boost::asio::io_context io;
+  const InstrumentProfile profile = builtin_profile("ideal");
+  SimInstrument sim(io.get_executor(), test::wall_scene(10.0), profile);
+  REQUIRE(move_to(io, sim, 0.3, 1.2).ok());
+  const auto face_one = measure(io, sim);
+  REQUIRE(face_one.ok());
+  const auto before = sim.clock().now();
+  const auto turned = change_face(io, sim);
+  REQUIRE(turned.ok());
+  CHECK(turned->reached.hz_rad == doctest::Approx(0.3 + geometry::kPi).epsilon(1e-15));
+  CHECK(turned->reached.v_rad == doctest::Approx(geometry::kTwoPi - 1.2).epsilon(1e-15));
+  // Hz half a turn; the telescope transits through the zenith, 2·V.
+  const double expected_s = hal::slew_time_s(profile.servo, geometry::kPi, 2 * 1.2);
+  CHECK(turned->instrument_duration.count() == doctest::Approx(expected_s).epsilon(1e-12));
+  CHECK(seconds(sim.clock().now() - before) == doctest::Approx(expected_s).epsilon(1e-8));
+  // An ideal instrument shoots the same point in face II (eqn. 4.4 holds there too).
+  const auto face_two = measure(io, sim);
+  REQUIRE(face_two.ok());
+  const Eigen::Vector3d p1 = geometry::xyz_from_polar({face_one->hz_rad, face_one->v_rad, face_one->distance_m});
+  const Eigen::Vector3d p2 = geometry::xyz_from_polar({face_two->hz_rad, face_two->v_rad, face_two->distance_m});
+  CHECK((p1 - p2).norm() < 1e-9);
+  const auto back = change_face(io, sim);
+  REQUIRE(back.ok());
+  CHECK(back->reached.hz_rad == doctest::Approx(0.3).epsilon(1e-12));
+  CHECK(back->reached.v_rad == doctest::Approx(1.2).epsilon(1e-12));
+}
+
+TEST_CASE("the exemplary DH instrument's face II line of sight is not face I's") {
+  boost::asio::io_context io;
+  InstrumentProfile dh = builtin_profile("exemplary-dh");
+  dh.angles = {0.0, 0.0};
+  SimInstrument sim(io.get_executor(), test::wall_scene(10.0), dh);
+  REQUIRE(move_to(io, sim, 0.2, 1.5).ok());
+  const Eigen::Vector3d one = sim.true_pointing().T_world_edm.linear().col(2);
+  REQUIRE(change_face(io, sim).ok());
+  const Eigen::Vector3d two = sim.true_pointing().T_world_edm.linear().col(2);
+  const double apart_rad = std::acos(std::clamp(one.dot(two), -1.0, 1.0));
+  CHECK(apart_rad > geometry::rad_from_arcsec(1.0));
+  CHECK(apart_rad < 0.01);
+  CHECK(measure(io, sim).ok());
+}
+
+TEST_CASE("a face change keeps the busy, stop and fault rules of a positioning") {
+  boost::asio::io_context io;
+  SimInstrument sim(io.get_executor(), test::wall_scene(10.0), builtin_profile("ideal"));
+  REQUIRE(move_to(io, sim, 0.3, 1.2).ok());
+  std::vector<std::string> events;
+  sim.async_change_face(kLong, [&](hal::Result<hal::MoveResult> r) {
+    events.push_back(!r.ok() && r.error().code == hal::ErrorCode::cancelled ? "face cancelled" : "face wrong");
+  });
+  sim.async_change_face(kLong, [&](hal::Result<hal::MoveResult> r) {
+    events.push_back(!r.ok() && r.error().code == hal::ErrorCode::busy ? "second busy" : "second wrong");
+  });
+  sim.async_stop([&](hal::Result<hal::Done> r) { events.push_back(r.ok() ? "stop done" : "stop failed"); });
+  io.restart();
+  io.run();
+  CHECK(events == std::vector<std::string>{"second busy", "face cancelled", "stop done"});
+  // Instant mode: the stop found the axes where they were.
+  CHECK(sim.true_pointing().hz_rad == doctest::Approx(0.3));
+  // A deadline shorter than the half turn times out; a servo fault is reported.
+  const auto late = change_face(io, sim, 100ms);
+  REQUIRE_FALSE(late.ok());
+  CHECK(late.error().code == hal::ErrorCode::timeout);
+  sim.inject_fault(SimFault::motor_error);
+  const auto broken = change_face(io, sim);
+  REQUIRE_FALSE(broken.ok());
+  CHECK(broken.error().code == hal::ErrorCode::motor_error);
 }

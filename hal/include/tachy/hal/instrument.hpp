@@ -16,7 +16,13 @@
 //    flight completes with ErrorCode::busy — except async_stop, which may be
 //    called at any time: it completes the operation in flight with
 //    ErrorCode::cancelled first, stops the motors, then completes itself.
-//  - Angles are radians, Hz in [0, 2π), V in (0, π) for face I; distances metres.
+//  - Angles are radians, Hz in [0, 2π), distances metres. V is the zenith
+//    angle of the telescope's own circle: in (0, π) in face I (the vertical
+//    circle on the left as the observer sees it) and in (π, 2π) in face II,
+//    the telescope transited and the alidade turned half a turn. A direction
+//    of face I, (Hz, V), reads (Hz ± π, 2π − V) in face II; an ideal
+//    instrument places the same point there, a real one differs by its
+//    collimation and index errors (which a two-face mean cancels).
 #pragma once
 
 #include <chrono>
@@ -49,6 +55,13 @@ class Instrument {
   /// Turns both axes to (hz, v) and waits until they have settled.
   virtual void async_move_to(double hz_rad, double v_rad, Timeout timeout,
                              Handler<MoveResult> handler) = 0;
+
+  /// Transits the telescope to the other face: from a reading (Hz, V) the
+  /// axes turn to (Hz + π, 2π − V) as the instrument's own encoders place
+  /// them, at slew speed, and settle; `reached` is the reading there. A
+  /// positioning like async_move_to: the same deadline class, busy and
+  /// stop rules (a stop leaves the axes where it found them).
+  virtual void async_change_face(Timeout timeout, Handler<MoveResult> handler) = 0;
 
   /// One EDM shot along the current line of sight (with its angles).
   virtual void async_measure(EdmMode mode, Timeout timeout, Handler<Measurement> handler) = 0;

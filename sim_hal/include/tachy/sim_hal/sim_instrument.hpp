@@ -80,6 +80,9 @@ class SimInstrument final : public hal::Instrument {
   void async_info(hal::Timeout timeout, hal::Handler<hal::InstrumentInfo> handler) override;
   void async_angles(hal::Timeout timeout, hal::Handler<hal::Angles> handler) override;
   void async_move_to(double hz_rad, double v_rad, hal::Timeout timeout, hal::Handler<hal::MoveResult> handler) override;
+  /// Commands (Hz + π, 2π − V) of the true axis position: the slew of a
+  /// positioning, with the actuator's pointing error, in the profile's time.
+  void async_change_face(hal::Timeout timeout, hal::Handler<hal::MoveResult> handler) override;
   void async_measure(hal::EdmMode mode, hal::Timeout timeout, hal::Handler<hal::Measurement> handler) override;
   void async_laser(bool on, hal::Timeout timeout, hal::Handler<hal::Done> handler) override;
   void async_capture(hal::Timeout timeout, hal::Handler<hal::CameraImage> handler) override;
@@ -134,6 +137,9 @@ class SimInstrument final : public hal::Instrument {
   bool reject_if_unavailable(hal::Handler<T>& handler);
   template <typename T>
   void post_result(hal::Handler<T> handler, hal::Result<T> result);
+  /// A positioning to commanded joint angles (move_to, change_face).
+  void slew_to(double hz_rad, double v_rad, std::uint64_t index, hal::Timeout timeout,
+               hal::Handler<hal::MoveResult> handler);
   void arm(std::uint64_t id, double duration_s);
   void finish(std::uint64_t id);
   void apply_partial_slew(const Slew& slew, double elapsed_s);

@@ -17,6 +17,7 @@ namespace {
 std::string effect_name(const Effect& effect) {
   return std::visit(Overloaded{
                         [](const StartMove&) { return std::string{"start_move"}; },
+                        [](const StartFaceChange&) { return std::string{"start_face_change"}; },
                         [](const StartOperation& e) { return "start_operation:" + e.operation; },
                         [](const StartJob&) { return std::string{"start_job"}; },
                         [](const CancelJob&) { return std::string{"cancel_job"}; },
@@ -53,6 +54,7 @@ const State kNoLink = Fault{err(hal::ErrorCode::link_down), true};
 const State kStopUnconfirmed = Fault{err(hal::ErrorCode::timeout), true, true};
 
 const Event kMove = MoveRequested{1.0, 1.5};
+const Event kFace = FaceChangeRequested{};
 const Event kMeasure = OperationRequested{"measure"};
 const Event kJobStart = JobStartRequested{9};
 const Event kStop = StopRequested{};
@@ -82,6 +84,7 @@ struct Row {
 const std::vector<Row> kTable = {
     // idle
     {"idle", kIdle, "move", kMove, "moving", "start_move publish_state"},
+    {"idle", kIdle, "face", kFace, "moving", "start_face_change publish_state"},
     {"idle", kIdle, "measure", kMeasure, "measuring", "start_operation:measure publish_state"},
     {"idle", kIdle, "job", kJobStart, "job_running", "start_job publish_state"},
     {"idle", kIdle, "stop", kStop, "stopping", "stop_instrument publish_state"},
@@ -94,6 +97,7 @@ const std::vector<Row> kTable = {
     {"idle", kIdle, "stop_failed", kStopFailed, "idle", ""},
     // moving
     {"moving", kMoving, "move", kMove, "moving", "reject:busy"},
+    {"moving", kMoving, "face", kFace, "moving", "reject:busy"},
     {"moving", kMoving, "measure", kMeasure, "moving", "reject:busy"},
     {"moving", kMoving, "job", kJobStart, "moving", "reject:busy"},
     {"moving", kMoving, "stop", kStop, "stopping", "stop_instrument publish_state"},
@@ -108,6 +112,7 @@ const std::vector<Row> kTable = {
     {"moving", kMoving, "stop_failed", kStopFailed, "moving", ""},
     // measuring
     {"measuring", kMeasuring, "move", kMove, "measuring", "reject:busy"},
+    {"measuring", kMeasuring, "face", kFace, "measuring", "reject:busy"},
     {"measuring", kMeasuring, "measure", kMeasure, "measuring", "reject:busy"},
     {"measuring", kMeasuring, "job", kJobStart, "measuring", "reject:busy"},
     {"measuring", kMeasuring, "stop", kStop, "stopping", "stop_instrument publish_state"},
@@ -121,6 +126,7 @@ const std::vector<Row> kTable = {
     {"measuring", kMeasuring, "stop_failed", kStopFailed, "measuring", ""},
     // job running
     {"job", kJob, "move", kMove, "job_running", "reject:busy"},
+    {"job", kJob, "face", kFace, "job_running", "reject:busy"},
     {"job", kJob, "measure", kMeasure, "job_running", "reject:busy"},
     {"job", kJob, "job", kJobStart, "job_running", "reject:busy"},
     {"job", kJob, "stop", kStop, "stopping", "cancel_job stop_instrument publish_state"},
@@ -136,6 +142,7 @@ const std::vector<Row> kTable = {
     {"job", kJob, "stop_failed", kStopFailed, "job_running", ""},
     // stopping
     {"stopping", kStopping, "move", kMove, "stopping", "reject:busy"},
+    {"stopping", kStopping, "face", kFace, "stopping", "reject:busy"},
     {"stopping", kStopping, "measure", kMeasure, "stopping", "reject:busy"},
     {"stopping", kStopping, "job", kJobStart, "stopping", "reject:busy"},
     {"stopping", kStopping, "stop", kStop, "stopping", ""},
@@ -149,6 +156,7 @@ const std::vector<Row> kTable = {
     {"stopping", kStopping, "stop_failed", kStopFailed, "fault", "report_fault start_link_probe publish_state"},
     // fault (motors being stopped after a timeout)
     {"fault", kFault, "move", kMove, "fault", "reject:busy"},
+    {"fault", kFault, "face", kFace, "fault", "reject:busy"},
     {"fault", kFault, "measure", kMeasure, "fault", "reject:busy"},
     {"fault", kFault, "job", kJobStart, "fault", "reject:busy"},
     {"fault", kFault, "stop", kStop, "fault", ""},
@@ -161,6 +169,7 @@ const std::vector<Row> kTable = {
     {"fault", kFault, "stop_failed", kStopFailed, "fault", "report_fault start_link_probe publish_state"},
     // fault waiting for the link
     {"no_link", kNoLink, "move", kMove, "fault", "reject:link_down"},
+    {"no_link", kNoLink, "face", kFace, "fault", "reject:link_down"},
     {"no_link", kNoLink, "measure", kMeasure, "fault", "reject:link_down"},
     {"no_link", kNoLink, "job", kJobStart, "fault", "reject:link_down"},
     {"no_link", kNoLink, "stop", kStop, "fault", "reject:link_down"},
@@ -196,8 +205,8 @@ TEST_CASE("the table covers every state and every event kind") {
     pairs.push_back(std::string{state_name(row.state)} + "/" + std::string{event_name(row.event)});
   }
   for (const State& s : {kIdle, kMoving, kMeasuring, kJob, kStopping, kFault}) {
-    for (const Event& e :
-         {kMove, kMeasure, kJobStart, kStop, kOk, kNoTarget, kJobDone, kStopDone, kStopFailed, kLinkLost, kLinkBack}) {
+    for (const Event& e : {kMove, kFace, kMeasure, kJobStart, kStop, kOk, kNoTarget, kJobDone, kStopDone, kStopFailed,
+                           kLinkLost, kLinkBack}) {
       const std::string key = std::string{state_name(s)} + "/" + std::string{event_name(e)};
       CAPTURE(key);
       CHECK(std::find(pairs.begin(), pairs.end(), key) != pairs.end());

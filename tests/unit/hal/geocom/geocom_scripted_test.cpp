@@ -232,3 +232,33 @@ TEST_CASE("a refused ATR switch for another reason ends the operation with the i
   CHECK(m.error().instrument_code->value == grc::kIvParam);
   CHECK(s.received(2008).empty());
 }
+
+TEST_CASE("a face change sends AUT_ChangeFace with ATR off and reports the angles read in the new face") {
+  ScriptedInstrument s;
+  s.always(9028, {0, ""});
+  s.always(2107, {0, "3.6415926,4.9831853"});
+  auto turned = s.await<hal::MoveResult>([&](auto h) { s.instrument->async_change_face(5000ms, h); }, 7000ms);
+  REQUIRE(turned.ok());
+  const auto sent = s.received(9028);
+  REQUIRE(sent.size() == 1);
+  // PosMode (the driver's, normal by default), ATRMode 0 (conventional positioning), the dummy 0.
+  CHECK(sent[0].params == std::vector<std::string>{"0", "0", "0"});
+  // The target is the instrument's own: `reached` is what it reads there.
+  CHECK(turned->reached.hz_rad == doctest::Approx(3.6415926));
+  CHECK(turned->reached.v_rad == doctest::Approx(4.9831853));
+  CHECK(s.log.back().rpc == 2107);
+  // Like any positioning: the AUT timeout was set on connect first.
+  CHECK(s.received(9011).size() == 1);
+}
+
+TEST_CASE("a face change the instrument does not finish in its AUT timeout is a positioning timeout") {
+  ScriptedInstrument s;
+  s.always(9028, {grc::kAutTimeout, "", 100ms});
+  auto turned = s.await<hal::MoveResult>([&](auto h) { s.instrument->async_change_face(5000ms, h); }, 7000ms);
+  REQUIRE_FALSE(turned.ok());
+  CHECK(turned.error().code == hal::ErrorCode::timeout);
+  REQUIRE(turned.error().instrument_code.has_value());
+  CHECK(turned.error().instrument_code->value == 8704);
+  CHECK(turned.error().message.find("AUT_ChangeFace") != std::string::npos);
+  CHECK(s.received(2107).empty());
+}

@@ -23,6 +23,8 @@
 #include "tachy/app/reading_coalescer.hpp"
 #include "tachy/app/scan_job.hpp"
 #include "tachy/app/shot_recorder.hpp"
+#include "tachy/app/two_face_shot.hpp"
+#include "tachy/core/face_summary.hpp"
 #include "tachy/core/job_table.hpp"
 #include "tachy/core/pointing_cost.hpp"
 #include "tachy/core/state_machine.hpp"
@@ -61,6 +63,16 @@ class Controller final : private EffectSink {
   boost::asio::awaitable<Answer<AimedMove>> move(double hz_rad, double v_rad);
   /// One EDM shot, journalled before it is answered.
   boost::asio::awaitable<Answer<RecordedShot>> measure(hal::EdmMode mode);
+  /// Transits to the other face (a positioning, state `moving`).
+  boost::asio::awaitable<Answer<AimedMove>> change_face();
+  /// A shot in the current face, a face change, a shot in the other face,
+  /// and back to face I if it started there (controller_faces.cpp); both
+  /// shots journalled, their mean through the instrument model.
+  boost::asio::awaitable<Answer<TwoFaceShot>> measure_two_faces(hal::EdmMode mode);
+  /// The face I/II differences of every two-face measurement since the
+  /// daemon started or the summary was cleared.
+  core::FaceSummary face_summary() const { return faces_.summary(); }
+  void clear_face_summary() { faces_.clear(); }
   /// Switches the laser pointer; the failure if it did not.
   boost::asio::awaitable<std::optional<protocol::RpcFailure>> laser(bool on);
   /// One camera image at the current pointing (the telescope camera).
@@ -125,6 +137,7 @@ class Controller final : private EffectSink {
   AnglesStream angles_stream_;
   std::optional<core::Direction> last_pointing_;
   std::optional<hal::InstrumentInfo> cached_info_;
+  core::FaceDifferenceLog faces_;
 };
 
 /// A typed answer as the protocol's outcome: the value through `to_json`, or the failure.

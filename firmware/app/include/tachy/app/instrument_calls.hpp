@@ -51,6 +51,12 @@ inline boost::asio::awaitable<hal::Result<hal::MoveResult>> call_move_to(hal::In
   });
 }
 
+inline boost::asio::awaitable<hal::Result<hal::MoveResult>> call_change_face(hal::Instrument& instrument,
+                                                                             hal::Timeout timeout) {
+  return detail::await_hal<hal::MoveResult>(
+      [&instrument, timeout](auto handler) { instrument.async_change_face(timeout, std::move(handler)); });
+}
+
 inline boost::asio::awaitable<hal::Result<hal::Measurement>> call_measure(hal::Instrument& instrument,
                                                                          hal::EdmMode mode, hal::Timeout timeout) {
   return detail::await_hal<hal::Measurement>(

@@ -66,7 +66,8 @@ class InstrumentModel {
   Eigen::Vector3d line_of_sight(double hz_rad, double v_rad) const;
 
   /// The readings whose corrected line of sight is parallel to the direction
-  /// (hz, v) of eqn. 4.4, face I (v ∈ [0, π]). The identity answers (hz, v)
+  /// (hz, v) of eqn. 4.4, in the face v names: face I for v ∈ [0, π], face II
+  /// for v ∈ (π, 2π) (the same direction as (hz − π, 2π − v)). The identity answers (hz, v)
   /// itself; a chain is solved by Gauss–Newton on the direction's three
   /// components from the nominal answer.
   AimResult aim_direction(double hz_rad, double v_rad) const;

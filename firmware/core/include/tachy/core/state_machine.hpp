@@ -40,6 +40,8 @@ using JobId = std::uint64_t;
 
 // --- states ---------------------------------------------------------------
 struct Idle {};
+/// A positioning in flight: a move, or a face change (the telescope
+/// transits to the other face, hal::Instrument::async_change_face).
 struct Moving {};
 /// One short instrument operation in flight: an EDM shot, an angle reading,
 /// the laser switch or a camera capture.
@@ -67,6 +69,9 @@ struct MoveRequested {
   double hz_rad = 0.0;
   double v_rad = 0.0;
 };
+/// Transit to the other face: a positioning like a move, to a target the
+/// instrument derives from where it points.
+struct FaceChangeRequested {};
 struct OperationRequested {
   std::string operation;  ///< as in Operating::operation
 };
@@ -92,8 +97,9 @@ struct LinkLost {
   hal::Error error;
 };
 struct LinkRestored {};
-using Event = std::variant<MoveRequested, OperationRequested, JobStartRequested, StopRequested, OperationSucceeded,
-                           OperationFailed, JobEnded, StopCompleted, StopFailed, LinkLost, LinkRestored>;
+using Event =
+    std::variant<MoveRequested, FaceChangeRequested, OperationRequested, JobStartRequested, StopRequested,
+                 OperationSucceeded, OperationFailed, JobEnded, StopCompleted, StopFailed, LinkLost, LinkRestored>;
 
 std::string_view event_name(const Event& event);
 
@@ -105,6 +111,7 @@ struct StartMove {
   double hz_rad = 0.0;
   double v_rad = 0.0;
 };
+struct StartFaceChange {};
 struct StartOperation {
   std::string operation;
 };
@@ -137,8 +144,8 @@ struct StartLinkProbe {};
 struct StartNextJob {};
 /// The shell visits every alternative (no catch-all), so a new effect does not
 /// compile until the shell carries it out.
-using Effect = std::variant<StartMove, StartOperation, StartJob, CancelJob, StopInstrument, Reject, PublishState,
-                            ReportFault, StartLinkProbe, StartNextJob>;
+using Effect = std::variant<StartMove, StartFaceChange, StartOperation, StartJob, CancelJob, StopInstrument, Reject,
+                            PublishState, ReportFault, StartLinkProbe, StartNextJob>;
 
 struct Transition {
   State next;

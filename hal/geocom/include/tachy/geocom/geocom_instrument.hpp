@@ -78,6 +78,9 @@ class GeoComInstrument final : public hal::Instrument {
   void async_info(hal::Timeout timeout, hal::Handler<hal::InstrumentInfo> handler) override;
   void async_angles(hal::Timeout timeout, hal::Handler<hal::Angles> handler) override;
   void async_move_to(double hz_rad, double v_rad, hal::Timeout timeout, hal::Handler<hal::MoveResult> handler) override;
+  /// AUT_ChangeFace 9028 (pos_mode, ATR off), then TMC_GetAngle5 for
+  /// `reached`; the positioning timeout class of move_to.
+  void async_change_face(hal::Timeout timeout, hal::Handler<hal::MoveResult> handler) override;
   void async_measure(hal::EdmMode mode, hal::Timeout timeout, hal::Handler<hal::Measurement> handler) override;
   void async_laser(bool on, hal::Timeout timeout, hal::Handler<hal::Done> handler) override;
   void async_capture(hal::Timeout timeout, hal::Handler<hal::CameraImage> handler) override;
@@ -129,6 +132,10 @@ class GeoComInstrument final : public hal::Instrument {
   Op<hal::InstrumentInfo> do_info(std::uint64_t op);
   Op<hal::Angles> do_angles(std::uint64_t op);
   Op<hal::MoveResult> do_move(std::uint64_t op, double hz_rad, double v_rad);
+  Op<hal::MoveResult> do_change_face(std::uint64_t op);
+  /// One AUT positioning RPC (MakePositioning, ChangeFace): identity,
+  /// motorisation, connection settings, 8704 as timeout; its duration.
+  Op<std::chrono::duration<double>> do_positioning(std::uint64_t op, const Rpc& rpc, std::vector<Param> request);
   Op<hal::Measurement> do_measure(std::uint64_t op, hal::EdmMode mode);
   Op<hal::Done> do_laser(std::uint64_t op, bool on);
   Op<hal::BasePoint> do_point_at_distance(std::uint64_t op, double distance_m);
