@@ -510,8 +510,8 @@ TEST_CASE("tachyctl --unit dms takes ddd.mmss and shows degrees, minutes and sec
   const auto bad = tachyctl_run(daemon, {"--unit", "dms", "move", "30.7500", "85"});
   CHECK(bad.code == 2);
   CHECK(bad.err.find("not ddd.mmss") != std::string::npos);
-  const auto face_two = tachyctl_run(daemon, {"--unit", "dms", "move", "30", "200.3000"});
-  CHECK(face_two.err.find("between 0°00'00.0\" and 180°00'00.0\", got 200°30'00.0\"") != std::string::npos);
+  const auto off_circle = tachyctl_run(daemon, {"--unit", "dms", "move", "30", "370.3000"});
+  CHECK(off_circle.err.find("between 0°00'00.0\" and 360°00'00.0\", got 370°30'00.0\"") != std::string::npos);
 }
 
 TEST_CASE("tachyctl faces measures in two faces and prints the session summary in the user's unit") {
