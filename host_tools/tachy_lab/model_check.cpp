@@ -14,6 +14,16 @@
 // stopped (sim.truth's pointing), at the distance the EDM measured (its own
 // noise along the beam is not counted): IP_DIST of the true kinematics. The
 // aim error is the angle between that true beam and the direction asked.
+//
+// The stated uncertainty of a corrected point is checked against the same
+// truth: the reading's own covariance (instrument.info's angle σ on Hz and V,
+// through the installed chain's Jacobian with respect to the reading; the
+// EDM's σ is left out as the truth takes the measured distance) with and
+// without the model's own term (the measurement's model_covariance). The
+// coverage is the share of error components within 2σ of their stated
+// variance (95.4 % for a correct Gaussian statement). One calibration makes
+// one model error, common to every shot, so the shots of one run are not
+// independent draws of it.
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -30,6 +40,7 @@
 
 #include "lab_command.hpp"
 #include "tachy/child_process/child_process.hpp"
+#include "tachy/core/instrument_model_document.hpp"
 #include "tachy/geometry/angles.hpp"
 #include "tachy/geometry/spherical.hpp"
 #include "tachy/protocol_client/client.hpp"
@@ -113,6 +124,10 @@ constexpr int kBandCount = 3;
 struct Tally {
   int shots[kBandCount] = {};
   double max_error_m[kBandCount] = {};
+  /// Error components within 2σ: of the reading's covariance alone, and with the model's term.
+  int covered_reading[kBandCount] = {};
+  int covered_with_model[kBandCount] = {};
+  double max_model_sigma_m[kBandCount] = {};
   double min_distance_m[kBandCount] = {1e9, 1e9, 1e9};
   double max_distance_m[kBandCount] = {};
   double max_aim_error_rad = 0.0;
@@ -136,7 +151,27 @@ std::vector<std::pair<double, double>> directions() {
   return out;
 }
 
-void measure_grid(Client& client, const sim_hal::InstrumentApi& api, Tally& tally) {
+/// The reading's own covariance of a corrected point: σ² on Hz and V through
+/// the model's Jacobian (central differences; the chain is smooth).
+Eigen::Matrix3d reading_covariance(const core::InstrumentModel& model, double hz, double v, double d,
+                                   double angle_sigma_rad) {
+  constexpr double h = 1e-7;
+  Eigen::Matrix<double, 3, 2> J;
+  J.col(0) = (model.point({hz + h, v, d}) - model.point({hz - h, v, d})) / (2 * h);
+  J.col(1) = (model.point({hz, v + h, d}) - model.point({hz, v - h, d})) / (2 * h);
+  return angle_sigma_rad * angle_sigma_rad * J * J.transpose();
+}
+
+Eigen::Matrix3d matrix_json(const nlohmann::json& rows) {
+  Eigen::Matrix3d out;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) out(r, c) = rows[r][c].get<double>();
+  }
+  return out;
+}
+
+void measure_grid(Client& client, const sim_hal::InstrumentApi& api, const core::InstalledModel& installed,
+                  double angle_sigma_rad, Tally& tally) {
   for (const auto& [hz, v] : directions()) {
     must(client.call("instrument.move", {{"hz", hz}, {"v", v}}), "instrument.move");
     const auto shot = client.call("instrument.measure");
@@ -158,6 +193,15 @@ void measure_grid(Client& client, const sim_hal::InstrumentApi& api, Tally& tall
     if (band < 0) continue;
     ++tally.shots[band];
     tally.max_error_m[band] = std::max(tally.max_error_m[band], (p - p_true).norm());
+    const Eigen::Matrix3d reading =
+        reading_covariance(installed.model, m["hz"].get<double>(), m["v"].get<double>(), d, angle_sigma_rad);
+    const Eigen::Matrix3d model = matrix_json(m["model_covariance"]);
+    tally.max_model_sigma_m[band] = std::max(tally.max_model_sigma_m[band], m["model_sigma_m"].get<double>());
+    for (int k = 0; k < 3; ++k) {
+      const double e = std::abs(p[k] - p_true[k]);
+      tally.covered_reading[band] += e <= 2 * std::sqrt(reading(k, k)) ? 1 : 0;
+      tally.covered_with_model[band] += e <= 2 * std::sqrt(reading(k, k) + model(k, k)) ? 1 : 0;
+    }
     tally.min_distance_m[band] = std::min(tally.min_distance_m[band], d);
     tally.max_distance_m[band] = std::max(tally.max_distance_m[band], d);
   }
@@ -167,12 +211,18 @@ void merge(Tally& into, const Tally& from) {
   for (int b = 0; b < kBandCount; ++b) {
     into.shots[b] += from.shots[b];
     into.max_error_m[b] = std::max(into.max_error_m[b], from.max_error_m[b]);
+    into.covered_reading[b] += from.covered_reading[b];
+    into.covered_with_model[b] += from.covered_with_model[b];
+    into.max_model_sigma_m[b] = std::max(into.max_model_sigma_m[b], from.max_model_sigma_m[b]);
     into.min_distance_m[b] = std::min(into.min_distance_m[b], from.min_distance_m[b]);
     into.max_distance_m[b] = std::max(into.max_distance_m[b], from.max_distance_m[b]);
   }
   into.max_aim_error_rad = std::max(into.max_aim_error_rad, from.max_aim_error_rad);
   into.misses += from.misses;
 }
+
+/// Share of a band's error components (three per shot) within 2σ.
+double coverage(int covered, int shots) { return shots > 0 ? covered / (3.0 * shots) : 0.0; }
 
 nlohmann::json tally_json(const Tally& t) {
   nlohmann::json bands = nlohmann::json::array();
@@ -181,7 +231,10 @@ nlohmann::json tally_json(const Tally& t) {
                      {"shots", t.shots[b]},
                      {"min_distance_m", t.shots[b] ? t.min_distance_m[b] : 0.0},
                      {"max_distance_m", t.max_distance_m[b]},
-                     {"max_error_m", t.max_error_m[b]}});
+                     {"max_error_m", t.max_error_m[b]},
+                     {"coverage_2sigma_reading", coverage(t.covered_reading[b], t.shots[b])},
+                     {"coverage_2sigma_with_model", coverage(t.covered_with_model[b], t.shots[b])},
+                     {"max_model_sigma_m", t.max_model_sigma_m[b]}});
   }
   return {{"bands", bands}, {"max_aim_error_rad", t.max_aim_error_rad}, {"misses", t.misses}};
 }
@@ -232,12 +285,17 @@ int run(const Options& options) {
     const auto installed = must(daemon.client().call("instrument.model"), "instrument.model");
     if (installed["kind"] != "dh") throw std::runtime_error("the calibrated model did not survive the restart");
     model_id = installed["id"].get<std::string>();
+    auto parsed = core::parse_model_document(installed.dump());
+    if (auto* error = std::get_if<std::string>(&parsed)) throw std::runtime_error("instrument.model: " + *error);
+    const auto& model = std::get<core::InstalledModel>(parsed);
+    const double angle_sigma_rad =
+        must(daemon.client().call("instrument.info"), "instrument.info")["figures"]["angle_sigma_rad"].get<double>();
     Tally t_with;
-    measure_grid(daemon.client(), api, t_with);
+    measure_grid(daemon.client(), api, model, angle_sigma_rad, t_with);
     const auto dh = installed["dh"];
     must(daemon.client().call("instrument.model.set", {{"kind", "identity"}}), "instrument.model.set identity");
     Tally t_without;
-    measure_grid(daemon.client(), api, t_without);
+    measure_grid(daemon.client(), api, core::identity_model(), angle_sigma_rad, t_without);
     // Leave the calibrated model installed for the next scene.
     must(daemon.client().call("instrument.model.set", {{"kind", "dh"}, {"dh", dh}}), "instrument.model.set dh");
     merge(with, t_with);
@@ -264,6 +322,13 @@ int run(const Options& options) {
     std::printf("  %-20s %6d %8.2f-%-8.2f %22.3e %22.3e\n", kBands[b].name, with.shots[b],
                 with.shots[b] ? with.min_distance_m[b] : 0.0, with.max_distance_m[b], without.max_error_m[b],
                 with.max_error_m[b]);
+  }
+  std::printf("  stated 2-sigma coverage of the installed model's points (error components, 95.4 %% if right):\n");
+  std::printf("  %-20s %18s %18s %18s\n", "distance band", "reading only", "with model term", "max model sigma [m]");
+  for (int b = 0; b < kBandCount; ++b) {
+    std::printf("  %-20s %17.1f%% %17.1f%% %18.3e\n", kBands[b].name,
+                100 * coverage(with.covered_reading[b], with.shots[b]),
+                100 * coverage(with.covered_with_model[b], with.shots[b]), with.max_model_sigma_m[b]);
   }
   std::printf("  max aim error (true beam vs direction asked): identity %.3e rad, installed %.3e rad\n",
               without.max_aim_error_rad, with.max_aim_error_rad);

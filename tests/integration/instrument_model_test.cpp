@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "daemon_fixture.hpp"
+#include "tachy/core/calibration_procedure.hpp"
 #include "tachy/core/instrument_model_document.hpp"
 #include "tachy/geometry/dh_chain.hpp"
 #include "tachy/geometry/spherical.hpp"
@@ -123,6 +124,22 @@ TEST_CASE("instrument.model.set installs a chain that corrects measure, journal 
     CHECK(record["hz_rad"] == m["hz"]);
     CHECK(record["distance_m"] == m["d"]);
     CHECK(record["xyz_instrument"] == m["point"]);
+    // A chain installed without a covariance adds no model term.
+    CHECK(m["model_sigma_m"] == 0.0);
+
+    // So does the CSV export: the raw readings, the model id and the
+    // instrument-frame point in the columns after the original twelve.
+    const auto csv = expect_ok(client->call("journal.export", {{"format", "csv"}}))["data"].get<std::string>();
+    const auto header_end = csv.find("\r\n");
+    CHECK(csv.substr(0, header_end).find(",quality_flags,model_id,x_instrument,y_instrument,z_instrument,") !=
+          std::string::npos);
+    const auto last_row_start = csv.rfind("\r\n", csv.size() - 3) + 2;
+    const std::string last_row = csv.substr(last_row_start);
+    CHECK(last_row.rfind(std::to_string(record["id"].get<std::uint64_t>()) + ",", 0) == 0);
+    CHECK(last_row.find("," + id + ",") != std::string::npos);
+    CHECK(last_row.find(fmt::format(",{:.4f},{:.4f},{:.4f},", record["xyz_instrument"]["x"].get<double>(),
+                                    record["xyz_instrument"]["y"].get<double>(),
+                                    record["xyz_instrument"]["z"].get<double>())) != std::string::npos);
   }
   DaemonFixture restarted(options_in(dir));
   auto client = restarted.connect();
@@ -258,6 +275,12 @@ TEST_CASE("calibrate.dh install: true corrects points on the noise-free exemplar
     CHECK(model["origin"]["source"] == "calibrate.dh");
     CHECK(model["origin"]["job_id"] == job_id);
     CHECK(model["origin"]["residuals"] == result["errors"]);
+    // The refinement's covariance is installed with the chain, over the 20
+    // identifiable parameters.
+    REQUIRE(result["refinement"]["covariance"].is_object());
+    CHECK(model["covariance"] == result["refinement"]["covariance"]);
+    CHECK(model["covariance"]["parameters"].size() == 20);
+    CHECK(model["version"] == 2);
     const Worst corrected = measure_against_truth(*client, api, 0.0, 10.0);
     MESSAGE("lab scene: identity ", identity.error_m, " m, installed ", corrected.error_m, " m over ", corrected.shots,
             " shots");
@@ -278,6 +301,43 @@ TEST_CASE("calibrate.dh install: true corrects points on the noise-free exemplar
   CHECK(near.error_m < 10e-6);
   CHECK(at_100.shots > 0);
   CHECK(at_100.error_m < 50e-6);
+}
+
+TEST_CASE("a calibrate.dh that fails its verdict or is refused leaves the previous model in force and on disk") {
+  StateDir dir;
+  // The exemplary device with its EDM 2 cm off the axis: beyond the ±1 cm
+  // bound of eqn. 4.10, so the extraction cannot end in a good model.
+  nlohmann::json kinematics = core::instrument_model_json(geometry::exemplary_device_dh_model());
+  kinematics["edm_tool"]["t_m"][0] = kinematics["edm_tool"]["t_m"][0].get<double>() + 0.02;
+  const nlohmann::json off_axis = {{"base", "exemplary-dh"}, {"name", "edm-off-axis"}, {"kinematics", kinematics}};
+  const fs::path profile = dir.path() / "profile.json";
+  write_file(profile, off_axis.dump());
+  DaemonFixture daemon(options_in(dir, profile.string()));
+  auto client = daemon.connect();
+  expect_ok(client->call("control.acquire"));
+  const auto installed = expect_ok(client->call("instrument.model.set", exemplary_params()));
+  const std::string before = read_text(dir.model_file());
+  const auto measured_before = expect_ok(client->call("instrument.measure"));
+
+  const auto started = expect_ok(client->call("calibrate.dh", {{"samples_per_joint", 8}, {"install", true}}));
+  const auto job_id = started["job_id"].get<std::uint64_t>();
+  const auto status = wait_for_job_end(*client, job_id);
+  CHECK(status["state"] == "failed");
+  const std::string code = status["error"]["code"].get<std::string>();
+  MESSAGE("calibrate.dh on the off-axis EDM: ", code, ": ", status["error"]["message"].get<std::string>());
+  CHECK((code == "calibration_failed" || code == "calibration_unreliable"));
+  const auto model = expect_ok(client->call("instrument.model"));
+  CHECK(model["id"] == installed["id"]);
+  CHECK(model["origin"]["source"] == "instrument.model.set");
+  CHECK(read_text(dir.model_file()) == before);
+  const auto measured_after = expect_ok(client->call("instrument.measure"));
+  CHECK(measured_after["model_id"] == installed["id"]);
+
+  // Refused before it starts (too few samples per joint): nothing changes either.
+  CHECK(error_code_of(client->call("calibrate.dh", {{"samples_per_joint", 2}, {"install", true}})) == "invalid_params");
+  CHECK(expect_ok(client->call("instrument.model"))["id"] == installed["id"]);
+  CHECK(read_text(dir.model_file()) == before);
+  CHECK(measured_before["model_id"] == installed["id"]);
 }
 
 TEST_CASE("corner.measure goes through the installed model and still finds the lab board corner") {

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tachy/app/instrument_json.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "tachy/core/measurement_integrity.hpp"
 #include "tachy/geometry/spherical.hpp"
 
@@ -49,6 +52,11 @@ nlohmann::json measurement_json(const core::JournalRecord& r) {
 nlohmann::json shot_json(const RecordedShot& shot) {
   nlohmann::json out = measurement_json(shot.record);
   out["instrument_time_s"] = std::chrono::duration<double>(shot.raw.instrument_duration).count();
+  const Eigen::Matrix3d& c = shot.model_covariance;
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) rows.push_back({c(r, 0), c(r, 1), c(r, 2)});
+  out["model_covariance"] = std::move(rows);
+  out["model_sigma_m"] = std::sqrt(std::max(0.0, c.trace()));
   return out;
 }
 

@@ -90,7 +90,8 @@ std::optional<JobError> install_refined(JobContext& job, Services& services, con
   origin.job_id = job.id();
   origin.installed_utc = utc_now_iso8601();
   origin.residuals = result["errors"];
-  if (auto error = services.models.install(core::installed_chain(outcome.refined.model, std::move(origin)))) {
+  if (auto error = services.models.install(
+          core::installed_chain(outcome.refined.model, std::move(origin), outcome.refined.covariance))) {
     return JobError{"install_failed",
                     "the model is good but was not installed: " + *error + "; the previous model stays in force",
                     {{"calibration", result}}};

@@ -32,7 +32,12 @@ nlohmann::json installed_model_schema() {
                     {"id", s::string()},
                     {"kind", s::one_of_strings({"identity", "dh"})},
                     {"origin", origin}},
-                   {{"dh", s::any_object()}, {"file", s::string()}});
+                   {{"dh", s::any_object()},
+                    {"covariance", s::object({{"parameters", s::array(s::string())},
+                                              {"matrix", s::array(s::array(s::number()))},
+                                              {"sigma0_m", s::number()},
+                                              {"degrees_of_freedom", s::integer_from(1)}})},
+                    {"file", s::string()}});
 }
 
 nlohmann::json installed_model_json(const InstrumentModelStore& store) {
@@ -49,16 +54,17 @@ RpcFailure install_failure(const std::string& error) {
 void register_model_methods(MethodTable& methods, Services& services) {
   auto& store = services.models;
   auto& controller = services.controller;
-  methods.add({"instrument.model",
-               "the instrument model applied to every reading and aim: {id, kind: identity|dh, dh?, origin: {source, "
-               "job_id?, installed_utc, residuals}, file}",
-               false, true, true},
-              {s::no_params(), installed_model_schema()},
-              [&store](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
-                protocol::ParamReader p{params};
-                if (auto failure = p.finish()) co_return *failure;
-                co_return installed_model_json(store);
-              });
+  methods
+      .add({"instrument.model",
+            "the instrument model applied to every reading and aim: {id, kind: identity|dh, dh?, covariance?, origin: "
+            "{source, job_id?, installed_utc, residuals}, file}",
+            false, true, true},
+           {s::no_params(), installed_model_schema()},
+           [&store](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+             protocol::ParamReader p{params};
+             if (auto failure = p.finish()) co_return *failure;
+             co_return installed_model_json(store);
+           });
   methods.add({"instrument.model.set",
                "install an instrument model {kind: identity|dh, dh?: {links, base, edm_tool, camera_tool}} "
                "(the dh object as instrument.model reports it); persisted, applied to later readings",

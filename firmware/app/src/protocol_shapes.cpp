@@ -18,8 +18,8 @@ json edm_mode() { return edm_mode_schema(); }
 json instrument_code() { return s::nullable(s::object({{"value", s::integer()}, {"name", s::string()}})); }
 
 /// instrument_json.hpp's measurement_json, shot_json and measure_json in one:
-/// instrument_time_s (a shot), integrity and advice (instrument.measure)
-/// are present where those add them.
+/// instrument_time_s, model_covariance and model_sigma_m (a shot),
+/// integrity and advice (instrument.measure) are present where those add them.
 json measurement() {
   return s::object({{"id", s::integer_from(1)},
                     {"time_utc", s::string()},
@@ -34,6 +34,8 @@ json measurement() {
                    {{"point_cad", s::ref(shape::kXyz)},
                     {"job_id", s::integer_from(1)},
                     {"instrument_time_s", s::number()},
+                    {"model_covariance", s::array(s::array(s::number()))},
+                    {"model_sigma_m", s::number()},
                     {"integrity", s::ref(shape::kIntegrity)},
                     {"advice", s::any()}});
 }

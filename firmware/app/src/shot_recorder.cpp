@@ -22,7 +22,8 @@ std::variant<RecordedShot, RpcFailure> ShotRecorder::record(const hal::Measureme
   context.T_cad_instrument = T_cad_instrument_;
   context.model = &model_->model;
   context.model_id = model_->id;
-  RecordedShot shot{m, core::journal_record_from_measurement(m, context)};
+  RecordedShot shot{m, core::journal_record_from_measurement(m, context),
+                    core::model_point_covariance(*model_, {m.hz_rad, m.v_rad, m.distance_m})};
   auto appended = journal_(shot.record);
   if (const auto* error = std::get_if<std::string>(&appended)) {
     log_error("journal: {}", *error);

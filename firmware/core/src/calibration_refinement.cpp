@@ -4,6 +4,8 @@
 #include <unsupported/Eigen/AutoDiff>
 #include <unsupported/Eigen/LevenbergMarquardt>
 
+#include <Eigen/SVD>
+
 #include <array>
 #include <cmath>
 #include <fmt/format.h>
@@ -195,6 +197,40 @@ std::string status_name(Eigen::LevenbergMarquardtSpace::Status s) {
   }
 }
 
+/// σ₀² (JᵀJ)⁻¹ over the free columns of the residuals' Jacobian at `at`
+/// (calibration_covariance.hpp). The columns are scaled to unit length
+/// first: they mix radians and metres, and the SVD's rank decision and
+/// rounding are then relative to each column's own size.
+std::optional<ParameterCovariance> a_posteriori_covariance(const Residuals& residuals, const CalibrationVector& at,
+                                                           const std::vector<int>& free) {
+  const auto n = static_cast<Eigen::Index>(free.size());
+  const Eigen::Index m = residuals.count();
+  if (n == 0 || m <= n) return std::nullopt;
+  const JacobianMatrix J = residuals.jacobian(at);
+  Eigen::MatrixXd scaled(m, n);
+  Eigen::VectorXd scale(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const Eigen::VectorXd column = J.col(free[static_cast<std::size_t>(k)]);
+    scale[k] = column.norm();
+    if (!(scale[k] > 0.0)) return std::nullopt;
+    scaled.col(k) = column / scale[k];
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(scaled, Eigen::ComputeThinV);
+  const Eigen::VectorXd& singular = svd.singularValues();
+  if (!(singular[n - 1] > singular[0] * 1e-12)) return std::nullopt;
+  const Eigen::MatrixXd V = svd.matrixV();
+  const Eigen::MatrixXd inverse_normal = V * singular.array().square().inverse().matrix().asDiagonal() * V.transpose();
+  ParameterCovariance out;
+  out.parameters = free;
+  out.degrees_of_freedom = static_cast<int>(m - n);
+  const double sigma0_squared = residuals.values(at).squaredNorm() / static_cast<double>(out.degrees_of_freedom);
+  out.sigma0_m = std::sqrt(sigma0_squared);
+  const Eigen::VectorXd inverse_scale = scale.array().inverse();
+  out.matrix = sigma0_squared * inverse_scale.asDiagonal() * inverse_normal * inverse_scale.asDiagonal();
+  out.matrix = 0.5 * (out.matrix + out.matrix.transpose()).eval();
+  return out;
+}
+
 double rms(const Eigen::VectorXd& r) { return r.size() == 0 ? 0.0 : std::sqrt(r.squaredNorm() / static_cast<double>(r.size())); }
 
 }  // namespace
@@ -228,8 +264,11 @@ FitResult<RefinementResult> refine_model(const geometry::DhModel& start, const g
     }
   }
   const Residuals residuals(reference, camera, samples);
-  RefinementResult out{start, rank_test(residuals.jacobian(reference.p), options.rank_tolerance), 0, 0, {}, false,
-                       0.0, 0.0, {}};
+  RefinementResult out{start, rank_test(residuals.jacobian(reference.p), options.rank_tolerance),
+                       0,     0,
+                       {},    false,
+                       0.0,   0.0,
+                       {},    std::nullopt};
   out.initial_rms_m = rms(residuals.values(reference.p));
 
   const Chart chart(reference.p, out.identifiability.free, options.translation_bound_m);
@@ -262,6 +301,10 @@ FitResult<RefinementResult> refine_model(const geometry::DhModel& start, const g
     for (int k : {ix::kAlpha, ix::kGammaOffset}) refined.p[link + k] = geometry::wrap_pi(refined.p[link + k]);
   }
   out.model = model_from_parameters(refined);
+  // In the refined model's own chart (rotations local about its own), so
+  // that the covariance stored beside the chain needs nothing else.
+  const CalibrationParameters at_model = parameters_from_model(out.model);
+  out.covariance = a_posteriori_covariance(Residuals(at_model, camera, samples), at_model.p, out.identifiability.free);
   return out;
 }
 

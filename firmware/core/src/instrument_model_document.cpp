@@ -112,12 +112,23 @@ class Reader {
 
 InstalledModel identity_model() { return InstalledModel{}; }
 
-InstalledModel installed_chain(geometry::DhModel chain, ModelOrigin origin) {
+InstalledModel installed_chain(geometry::DhModel chain, ModelOrigin origin,
+                               std::optional<ParameterCovariance> covariance) {
+  if (covariance) {
+    if (auto error = check_parameter_covariance(*covariance)) throw std::invalid_argument("installed_chain: " + *error);
+  }
   InstalledModel out;
   out.id = chain_id(chain);
   out.model = InstrumentModel(std::move(chain));
   out.origin = std::move(origin);
+  out.covariance = std::move(covariance);
   return out;
+}
+
+Eigen::Matrix3d model_point_covariance(const InstalledModel& installed, const geometry::Polar& reading) {
+  const auto& chain = installed.model.chain();
+  if (!chain || !installed.covariance) return Eigen::Matrix3d::Zero();
+  return model_point_covariance(*chain, *installed.covariance, reading);
 }
 
 Json dh_chain_json(const geometry::DhModel& chain) {
@@ -180,6 +191,7 @@ Json model_document(const InstalledModel& installed) {
               {"kind", installed.model.is_identity() ? "identity" : "dh"},
               {"origin", origin}};
   if (const auto& chain = installed.model.chain()) out["dh"] = dh_chain_json(*chain);
+  if (installed.covariance) out["covariance"] = parameter_covariance_json(*installed.covariance);
   return out;
 }
 
@@ -196,10 +208,12 @@ std::variant<InstalledModel, std::string> parse_model_document(std::string_view 
   if (read.ok() && format != kInstrumentModelFormat) {
     return fmt::format("format is \"{}\", not \"{}\"", format, kInstrumentModelFormat);
   }
+  std::int64_t version_number = 0;
   if (const Json* version = read.member(document, "version", "version")) {
-    if (!version->is_number_integer() || version->get<std::int64_t>() != kInstrumentModelDocumentVersion) {
-      return fmt::format("version {} is not {}, the version this firmware reads", version->dump(),
-                         kInstrumentModelDocumentVersion);
+    if (version->is_number_integer()) version_number = version->get<std::int64_t>();
+    if (version_number < kOldestInstrumentModelDocumentVersion || version_number > kInstrumentModelDocumentVersion) {
+      return fmt::format("version {} is not one this firmware reads ({} to {})", version->dump(),
+                         kOldestInstrumentModelDocumentVersion, kInstrumentModelDocumentVersion);
     }
   }
   const std::string id = read.text(document, "id", "id");
@@ -223,9 +237,14 @@ std::variant<InstalledModel, std::string> parse_model_document(std::string_view 
     }
   }
   if (!read.ok()) return read.error();
+  const auto covariance = document.find("covariance");
+  if (covariance != document.end() && version_number < 2) {
+    return fmt::format("covariance is not part of a version {} document", version_number);
+  }
   if (kind == "identity") {
     if (id != "identity") return fmt::format("id \"{}\" does not match kind identity", id);
     if (document.contains("dh")) return std::string("kind identity carries no dh");
+    if (covariance != document.end()) return std::string("kind identity carries no covariance");
     out.id = id;
     return out;
   }
@@ -240,6 +259,11 @@ std::variant<InstalledModel, std::string> parse_model_document(std::string_view 
         "id \"{}\" does not match the chain it names (its content gives \"{}\"): the file was changed "
         "or damaged",
         id, expected);
+  }
+  if (covariance != document.end()) {
+    auto parsed = parameter_covariance_from_json(*covariance);
+    if (auto* error = std::get_if<std::string>(&parsed)) return *error;
+    out.covariance = std::get<ParameterCovariance>(std::move(parsed));
   }
   out.id = id;
   out.model = InstrumentModel(std::get<geometry::DhModel>(std::move(chain)));

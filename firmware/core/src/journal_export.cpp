@@ -8,7 +8,8 @@
 namespace tachy::core {
 
 std::string_view csv_header() {
-  return "id,x_e,y_n,z_h,hz_rad,v_rad,d_m,code,frame,time_utc,job_id,quality_flags\r\n";
+  return "id,x_e,y_n,z_h,hz_rad,v_rad,d_m,code,frame,time_utc,job_id,quality_flags,model_id,x_instrument,"
+         "y_instrument,z_instrument,edm_mode,station\r\n";
 }
 
 std::string csv_field(std::string_view text) {
@@ -33,10 +34,13 @@ void append_csv_row(std::string& out, const JournalRecord& r) {
     if (!flags.empty()) flags += '|';
     flags += flag;
   }
-  fmt::format_to(std::back_inserter(out), "{},{:.4f},{:.4f},{:.4f},{:.10f},{:.10f},{:.4f},{},{},{},{},{}\r\n", r.id,
-                 p.x(), p.y(), p.z(), r.hz_rad, r.v_rad, r.distance_m, csv_field(code),
+  const Eigen::Vector3d& q = r.p_instrument;
+  fmt::format_to(std::back_inserter(out),
+                 "{},{:.4f},{:.4f},{:.4f},{:.10f},{:.10f},{:.4f},{},{},{},{},{},{},{:.4f},{:.4f},{:.4f},{},{}\r\n",
+                 r.id, p.x(), p.y(), p.z(), r.hz_rad, r.v_rad, r.distance_m, csv_field(code),
                  r.p_cad ? "cad" : "instrument", csv_field(r.time_utc), r.job_id ? std::to_string(*r.job_id) : "",
-                 csv_field(flags));
+                 csv_field(flags), csv_field(r.model_id.value_or("identity")), q.x(), q.y(), q.z(),
+                 hal::to_string(r.edm_mode), csv_field(r.station));
 }
 
 void append_json_element(std::string& out, const JournalRecord& record, bool first) {

@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "tachy/core/calibration_model.hpp"
 #include "tachy/geometry/dh_chain.hpp"
 
 using namespace tachy;
@@ -64,9 +65,14 @@ TEST_CASE("a truncated document is refused") {
 
 TEST_CASE("a document of another version or format is refused") {
   auto document = core::model_document(exemplary());
+  CHECK(document["version"] == 2);
+  document["version"] = 3;
+  CHECK(refusal(document.dump()).find("version 3 is not one this firmware reads (1 to 2)") != std::string::npos);
+  document["version"] = 0;
+  CHECK(refusal(document.dump()).find("version 0") != std::string::npos);
+  document["version"] = "2";
+  CHECK(refusal(document.dump()).find("version \"2\"") != std::string::npos);
   document["version"] = 2;
-  CHECK(refusal(document.dump()).find("version 2 is not 1") != std::string::npos);
-  document["version"] = 1;
   document["format"] = "tachy.profile";
   CHECK(refusal(document.dump()).find("format") != std::string::npos);
 }
@@ -95,4 +101,63 @@ TEST_CASE("a document whose id does not match its chain is refused") {
   auto identity = core::model_document(core::identity_model());
   identity["id"] = "dh-00000000";
   CHECK(refusal(identity.dump()).find("does not match kind identity") != std::string::npos);
+}
+
+namespace {
+
+core::ParameterCovariance diagonal_covariance() {
+  core::ParameterCovariance c;
+  c.parameters = {core::calibration_index::kBaseRotation, core::calibration_index::kEdmTranslation + 2};
+  c.matrix = Eigen::Vector2d(4e-12, 9e-10).asDiagonal();
+  c.sigma0_m = 2e-6;
+  c.degrees_of_freedom = 520;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("a version 1 document still loads and its model adds no covariance") {
+  auto document = core::model_document(exemplary());
+  document["version"] = 1;
+  auto parsed = core::parse_model_document(document.dump());
+  REQUIRE(std::holds_alternative<InstalledModel>(parsed));
+  const auto& model = std::get<InstalledModel>(parsed);
+  CHECK(model.id == exemplary().id);
+  CHECK_FALSE(model.covariance.has_value());
+  CHECK(core::model_point_covariance(model, {0.3, 1.2, 50.0}) == Eigen::Matrix3d::Zero());
+  // A version 1 document never had a covariance: one that claims it is damaged.
+  document["covariance"] = core::parameter_covariance_json(diagonal_covariance());
+  CHECK(refusal(document.dump()).find("not part of a version 1 document") != std::string::npos);
+}
+
+TEST_CASE("a model with its covariance round-trips and the covariance is checked on load") {
+  const auto base = exemplary();
+  const InstalledModel model = core::installed_chain(*base.model.chain(), base.origin, diagonal_covariance());
+  CHECK(model.id == base.id);  // the id names the chain alone
+  const auto document = core::model_document(model);
+  auto parsed = core::parse_model_document(document.dump(2));
+  REQUIRE(std::holds_alternative<InstalledModel>(parsed));
+  const auto& back = std::get<InstalledModel>(parsed);
+  REQUIRE(back.covariance.has_value());
+  CHECK(back.covariance->matrix == model.covariance->matrix);
+  const geometry::Polar reading{0.3, 1.2, 50.0};
+  const Eigen::Matrix3d term = core::model_point_covariance(back, reading);
+  CHECK(term == core::model_point_covariance(model, reading));
+  CHECK(term.trace() > 0.0);
+  CHECK(core::model_point_covariance(core::identity_model(), reading) == Eigen::Matrix3d::Zero());
+
+  auto with = [&](auto edit) {
+    auto copy = document;
+    edit(copy);
+    return refusal(copy.dump());
+  };
+  CHECK(with([](auto& d) { d["covariance"]["matrix"][0][1] = 1e-6; }).find("symmetric") != std::string::npos);
+  CHECK(with([](auto& d) { d["covariance"]["matrix"][1][1] = -1.0; }).find("negative") != std::string::npos);
+  CHECK(with([](auto& d) { d["covariance"]["parameters"].push_back("link1.a"); }).find("rows") != std::string::npos);
+  CHECK(with([](auto& d) { d["covariance"] = 3; }).find("not an object") != std::string::npos);
+  auto identity = core::model_document(core::identity_model());
+  identity["covariance"] = document["covariance"];
+  CHECK(refusal(identity.dump()) == "kind identity carries no covariance");
+  CHECK_THROWS_AS(core::installed_chain(*base.model.chain(), base.origin, core::ParameterCovariance{}),
+                  std::invalid_argument);
 }

@@ -439,8 +439,11 @@ TEST_CASE("the CSV export has an import header and full precision") {
   records.push_back(random_record(rng, 3, true));
   records[2].instrument_code = hal::InstrumentCode{1285, "odd, \"quoted\" name"};
   records[2].p_cad = Eigen::Vector3d(123456.78906, -98765.43216, 0.00004);
+  records[2].model_id = "dh-0123abcd";
   const std::string csv = core::export_csv(records);
-  CHECK(csv.rfind("id,x_e,y_n,z_h,hz_rad,v_rad,d_m,code,frame,time_utc,job_id,quality_flags\r\n", 0) == 0);
+  CHECK(csv.rfind("id,x_e,y_n,z_h,hz_rad,v_rad,d_m,code,frame,time_utc,job_id,quality_flags,model_id,x_instrument,"
+                  "y_instrument,z_instrument,edm_mode,station\r\n",
+                  0) == 0);
   std::vector<std::string> rows;
   for (std::size_t at = 0; at < csv.size();) {
     const auto end = csv.find("\r\n", at);
@@ -452,7 +455,7 @@ TEST_CASE("the CSV export has an import header and full precision") {
   for (std::size_t i = 0; i < records.size(); ++i) {
     const JournalRecord& r = records[i];
     const auto f = split_csv_row(rows[i + 1]);
-    REQUIRE(f.size() == 12);
+    REQUIRE(f.size() == 18);
     CHECK(f[0] == std::to_string(r.id));
     const Eigen::Vector3d& p = r.p_cad ? *r.p_cad : r.p_instrument;
     for (int k = 0; k < 3; ++k) {
@@ -466,7 +469,17 @@ TEST_CASE("the CSV export has an import header and full precision") {
     CHECK(f[8] == (r.p_cad ? "cad" : "instrument"));
     CHECK(f[9] == r.time_utc);
     CHECK(f[10] == (r.job_id ? std::to_string(*r.job_id) : ""));
+    CHECK(f[12] == r.model_id.value_or("identity"));
+    for (int k = 0; k < 3; ++k) {
+      CHECK(decimals(f[13 + k]) == 4);
+      CHECK(std::abs(std::strtod(f[13 + k].c_str(), nullptr) - r.p_instrument[k]) <= 0.5e-4 + 1e-9);
+    }
+    CHECK(f[16] == hal::to_string(r.edm_mode));
+    CHECK(f[17] == r.station);
   }
+  CHECK(split_csv_row(rows[1])[12] == "identity");
+  CHECK(split_csv_row(rows[3])[12] == "dh-0123abcd");
+  CHECK(split_csv_row(rows[2])[16] == "fast");
   CHECK(split_csv_row(rows[1])[7].empty());
   CHECK(split_csv_row(rows[2])[7] == "TMC_ACCURACY_GUARANTEE");
   CHECK(split_csv_row(rows[2])[11] == "no_full_correction|weak_signal");

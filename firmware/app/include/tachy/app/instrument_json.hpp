@@ -43,7 +43,7 @@ nlohmann::json move_json(const AimedMove& aimed);
 /// instrument.info's answer is app/instrument_info_json.hpp's.
 /// A journalled measurement (instrument.measure, event.measurements, a scan's points).
 nlohmann::json measurement_json(const core::JournalRecord& record);
-/// measurement_json with the shot's instrument_time_s.
+/// measurement_json with the shot's instrument_time_s and the model's own covariance of its point.
 nlohmann::json shot_json(const RecordedShot& shot);
 /// instrument.measure: shot_json with the verdict from the instrument's own
 /// warnings; a flagged reading is answered (it was measured), never as good.

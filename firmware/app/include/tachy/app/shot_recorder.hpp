@@ -28,6 +28,9 @@ using JournalAppend = std::function<std::variant<std::uint64_t, std::string>(cor
 struct RecordedShot {
   hal::Measurement raw;
   core::JournalRecord record;
+  /// The installed model's own covariance of record.p_instrument (m²,
+  /// instrument frame): zero for the identity and a chain without one.
+  Eigen::Matrix3d model_covariance = Eigen::Matrix3d::Zero();
 };
 
 /// Which job took a shot, if one did.

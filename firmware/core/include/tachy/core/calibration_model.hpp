@@ -137,21 +137,49 @@ struct CameraConstants {
 };
 CameraConstants camera_constants(const geometry::CameraModel& camera);
 
-/// predicted_points on the parameter vector `p` (any scalar type).
+/// The pose of frame 3 (after both joints) on the parameter vector `p`.
 template <class S>
-std::array<Vec3<S>, 6> predict(const CalibrationParameters& ref, const Eigen::Matrix<S, kCalibrationParameterCount, 1>& p,
-                               const CameraConstants& constants, const geometry::JointAngles& q) {
+Pose<S> frame3_pose(const CalibrationParameters& ref, const Eigen::Matrix<S, kCalibrationParameterCount, 1>& p,
+                    const geometry::JointAngles& q) {
   namespace ix = calibration_index;
-  auto translation = [&](int i) { return Vec3<S>(p[i], p[i + 1], p[i + 2]); };
-  auto rotation = [&](const Eigen::Matrix3d& R_ref, int i) { return local_rotation<S>(R_ref, p[i], p[i + 1], p[i + 2]); };
-  const Pose<S> base{rotation(ref.R_base_ref, ix::kBaseRotation), translation(ix::kBaseTranslation)};
+  const Pose<S> base{local_rotation<S>(ref.R_base_ref, p[ix::kBaseRotation], p[ix::kBaseRotation + 1],
+                                       p[ix::kBaseRotation + 2]),
+                     Vec3<S>(p[ix::kBaseTranslation], p[ix::kBaseTranslation + 1], p[ix::kBaseTranslation + 2])};
   const Pose<S> l1 = dh_link<S>(p[ix::kLink1 + ix::kAlpha], p[ix::kLink1 + ix::kA],
                                 S(q.phi_rad) + p[ix::kLink1 + ix::kGammaOffset], p[ix::kLink1 + ix::kD]);
   const Pose<S> l2 = dh_link<S>(p[ix::kLink2 + ix::kAlpha], p[ix::kLink2 + ix::kA],
                                 S(q.theta_rad) + p[ix::kLink2 + ix::kGammaOffset], p[ix::kLink2 + ix::kD]);
-  const Pose<S> frame3 = base * l1 * l2;
-  const Pose<S> cam_pose = frame3 * Pose<S>{rotation(ref.R_cam_ref, ix::kCameraRotation), translation(ix::kCameraTranslation)};
-  const Pose<S> edm = frame3 * Pose<S>{rotation(ref.R_edm_ref, ix::kEdmRotation), translation(ix::kEdmTranslation)};
+  return base * l1 * l2;
+}
+
+/// A tool's pose in the base frame: frame 3 times the tool transform whose
+/// rotation starts at index `rotation` and translation at `translation`.
+template <class S>
+Pose<S> tool_pose(const Pose<S>& frame3, const Eigen::Matrix3d& R_ref,
+                  const Eigen::Matrix<S, kCalibrationParameterCount, 1>& p, int rotation, int translation) {
+  return frame3 * Pose<S>{local_rotation<S>(R_ref, p[rotation], p[rotation + 1], p[rotation + 2]),
+                          Vec3<S>(p[translation], p[translation + 1], p[translation + 2])};
+}
+
+/// IP_DIST (eqn. 3.38) on the parameter vector `p`: the EDM tool's point at
+/// distance d along its beam.
+template <class S>
+Vec3<S> edm_point(const CalibrationParameters& ref, const Eigen::Matrix<S, kCalibrationParameterCount, 1>& p,
+                  const geometry::JointAngles& q, double distance_m) {
+  namespace ix = calibration_index;
+  const Pose<S> edm = tool_pose<S>(frame3_pose<S>(ref, p, q), ref.R_edm_ref, p, ix::kEdmRotation, ix::kEdmTranslation);
+  return edm.t + Vec3<S>(edm.R.col(2)) * S(distance_m);
+}
+
+/// predicted_points on the parameter vector `p` (any scalar type).
+template <class S>
+std::array<Vec3<S>, 6> predict(const CalibrationParameters& ref,
+                               const Eigen::Matrix<S, kCalibrationParameterCount, 1>& p,
+                               const CameraConstants& constants, const geometry::JointAngles& q) {
+  namespace ix = calibration_index;
+  const Pose<S> frame3 = frame3_pose<S>(ref, p, q);
+  const Pose<S> cam_pose = tool_pose<S>(frame3, ref.R_cam_ref, p, ix::kCameraRotation, ix::kCameraTranslation);
+  const Pose<S> edm = tool_pose<S>(frame3, ref.R_edm_ref, p, ix::kEdmRotation, ix::kEdmTranslation);
   std::array<Vec3<S>, 6> out;
   const Vec3<S> beam = edm.R.col(2);
   out[kEdmNear] = edm.t + beam * S(kCalibrationNearDistanceM);

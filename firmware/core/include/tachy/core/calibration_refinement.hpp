@@ -26,10 +26,12 @@
 //    rank_tolerance is unidentifiable, reported, and held at its start value.
 #pragma once
 
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "tachy/core/calibration_covariance.hpp"
 #include "tachy/core/calibration_model.hpp"
 #include "tachy/core/calibration_plan.hpp"
 #include "tachy/geometry/camera_model.hpp"
@@ -68,6 +70,10 @@ struct RefinementResult {
   double initial_rms_m = 0.0;  ///< RMS of the residual coordinates at the start
   double final_rms_m = 0.0;
   std::vector<int> at_bound;   ///< translation parameters within 1 % of t_max
+  /// σ₀² (JᵀJ)⁻¹ over identifiability.free at the refined model, in its own
+  /// chart (calibration_covariance.hpp); nullopt when there are no more
+  /// residual coordinates than free parameters or JᵀJ is singular.
+  std::optional<ParameterCovariance> covariance;
 };
 
 /// Refines `start` on the estimation samples given. Errors: no samples

@@ -5,7 +5,8 @@
 // CSV (RFC 4180: comma-separated, CRLF line ends, fields with a comma, quote,
 // CR or LF quoted with doubled quotes), one header line, then one row per
 // record:
-//   id,x_e,y_n,z_h,hz_rad,v_rad,d_m,code,frame,time_utc,job_id,quality_flags
+//   id,x_e,y_n,z_h,hz_rad,v_rad,d_m,code,frame,time_utc,job_id,quality_flags,
+//   model_id,x_instrument,y_instrument,z_instrument,edm_mode,station
 // Why this order: point imports (Leica Infinity's ASCII import with a
 // user-defined format, Trimble Business Center, Carlson, Civil 3D "PENZ…")
 // map columns by position and nearly all start with point id, Easting,
@@ -18,7 +19,13 @@
 // mm at 1e5 m coordinates), radians with 10 decimals (1e-10 rad, far below
 // the 2.4e-6 rad of a 0.5" instrument). code is the instrument's return code
 // name (its number when unnamed), empty when none; quality_flags are the flag
-// names joined by '|'.
+// names joined by '|'. The columns after quality_flags came later and only
+// ever go at the end, so an import mapped by position keeps working: model_id
+// names the instrument model that turned the raw readings (hz_rad, v_rad,
+// d_m) into the point ("identity" for eqn. 4.4), x/y/z_instrument are that
+// point in the instrument frame even when x_e… are CAD coordinates, and
+// edm_mode and station are the record's, so that a corrected point can be
+// traced back to its readings and recomputed from the CSV alone.
 #pragma once
 
 #include <concepts>
