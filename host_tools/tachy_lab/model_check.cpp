@@ -297,7 +297,9 @@ int run(const Options& options) {
     Tally t_without;
     measure_grid(daemon.client(), api, core::identity_model(), angle_sigma_rad, t_without);
     // Leave the calibrated model installed for the next scene.
-    must(daemon.client().call("instrument.model.set", {{"kind", "dh"}, {"dh", dh}}), "instrument.model.set dh");
+    nlohmann::json reinstall = {{"kind", "dh"}, {"dh", dh}};
+    if (installed.contains("covariance")) reinstall["covariance"] = installed["covariance"];
+    must(daemon.client().call("instrument.model.set", reinstall), "instrument.model.set dh");
     merge(with, t_with);
     merge(without, t_without);
   }

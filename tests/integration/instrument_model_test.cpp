@@ -281,6 +281,10 @@ TEST_CASE("calibrate.dh install: true corrects points on the noise-free exemplar
     CHECK(model["covariance"] == result["refinement"]["covariance"]);
     CHECK(model["covariance"]["parameters"].size() == 20);
     CHECK(model["version"] == 2);
+    // A shot corrected by it states the model's own (noise-free: tiny) covariance.
+    const auto shot = expect_ok(client->call("instrument.measure"));
+    CHECK(shot["model_sigma_m"].get<double>() > 0.0);
+    CHECK(shot["model_sigma_m"].get<double>() < 1e-9);
     const Worst corrected = measure_against_truth(*client, api, 0.0, 10.0);
     MESSAGE("lab scene: identity ", identity.error_m, " m, installed ", corrected.error_m, " m over ", corrected.shots,
             " shots");
@@ -301,6 +305,15 @@ TEST_CASE("calibrate.dh install: true corrects points on the noise-free exemplar
   CHECK(near.error_m < 10e-6);
   CHECK(at_100.shots > 0);
   CHECK(at_100.error_m < 50e-6);
+  // instrument.model.set takes the covariance back with the chain, and
+  // refuses a damaged one, the installed model staying as it was.
+  const auto model = expect_ok(client->call("instrument.model"));
+  REQUIRE(model["covariance"].is_object());
+  auto params = nlohmann::json{{"kind", "dh"}, {"dh", model["dh"]}, {"covariance", model["covariance"]}};
+  CHECK(expect_ok(client->call("instrument.model.set", params))["covariance"] == model["covariance"]);
+  params["covariance"]["matrix"][0][0] = -1.0;
+  CHECK(error_code_of(client->call("instrument.model.set", params)) == "invalid_params");
+  CHECK(expect_ok(client->call("instrument.model"))["covariance"] == model["covariance"]);
 }
 
 TEST_CASE("a calibrate.dh that fails its verdict or is refused leaves the previous model in force and on disk") {
