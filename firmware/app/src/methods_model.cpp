@@ -65,57 +65,58 @@ void register_model_methods(MethodTable& methods, Services& services) {
              if (auto failure = p.finish()) co_return *failure;
              co_return installed_model_json(store);
            });
-  methods.add({"instrument.model.set",
-               "install an instrument model {kind: identity|dh, dh?: {links, base, edm_tool, camera_tool}, covariance?} "
-               "(the dh and covariance objects as instrument.model reports them); persisted, applied to later readings",
-               true, true},
-              {s::object({{"kind", s::one_of_strings({"identity", "dh"})}},
-                         {{"dh", s::any_object()}, {"covariance", s::any_object()}}),
-               installed_model_schema()},
-              [&store, &controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
-                // Read by hand: the dh object is checked whole by its own
-                // parser, which names the offending field.
-                if (!params.is_object()) co_return protocol::invalid_param("kind", "params must be an object");
-                for (const auto& [key, value] : params.items()) {
-                  if (key != "kind" && key != "dh" && key != "covariance") {
-                    co_return protocol::invalid_param(key, "unknown param");
-                  }
-                }
-                const auto kind = params.find("kind");
-                if (kind == params.end() || !kind->is_string() || (*kind != "identity" && *kind != "dh")) {
-                  co_return protocol::invalid_param("kind", "expected \"identity\" or \"dh\"");
-                }
-                core::ModelOrigin origin;
-                origin.source = "instrument.model.set";
-                origin.installed_utc = utc_now_iso8601();
-                core::InstalledModel model = core::identity_model();
-                const auto dh = params.find("dh");
-                const auto covariance = params.find("covariance");
-                if (*kind == "identity") {
-                  if (dh != params.end()) co_return protocol::invalid_param("dh", "kind identity takes no dh");
-                  if (covariance != params.end()) {
-                    co_return protocol::invalid_param("covariance", "kind identity takes no covariance");
-                  }
-                  model.origin = origin;
-                } else {
-                  if (dh == params.end()) co_return protocol::invalid_param("dh", "kind dh needs the dh chain");
-                  auto chain = core::dh_chain_from_json(*dh);
-                  if (auto* error = std::get_if<std::string>(&chain)) co_return protocol::invalid_param("dh", *error);
-                  std::optional<core::ParameterCovariance> parameters;
-                  if (covariance != params.end()) {
-                    auto parsed = core::parameter_covariance_from_json(*covariance);
-                    if (auto* error = std::get_if<std::string>(&parsed)) {
-                      co_return protocol::invalid_param("covariance", *error);
-                    }
-                    parameters = std::get<core::ParameterCovariance>(std::move(parsed));
-                  }
-                  model = core::installed_chain(std::get<geometry::DhModel>(std::move(chain)), origin,
-                                                std::move(parameters));
-                }
-                if (auto error = store.install(std::move(model))) co_return install_failure(*error);
-                controller.set_instrument_model(store.current());
-                co_return installed_model_json(store);
-              });
+  methods
+      .add({"instrument.model.set",
+            "install an instrument model {kind: identity|dh, dh?: {links, base, edm_tool, camera_tool}, covariance?} "
+            "(the dh and covariance objects as instrument.model reports them); persisted, applied to later readings",
+            true, true},
+           {s::object({{"kind", s::one_of_strings({"identity", "dh"})}},
+                      {{"dh", s::any_object()}, {"covariance", s::any_object()}}),
+            installed_model_schema()},
+           [&store, &controller](const nlohmann::json& params, Session&) -> asio::awaitable<Outcome> {
+             // Read by hand: the dh object is checked whole by its own
+             // parser, which names the offending field.
+             if (!params.is_object()) co_return protocol::invalid_param("kind", "params must be an object");
+             for (const auto& [key, value] : params.items()) {
+               if (key != "kind" && key != "dh" && key != "covariance") {
+                 co_return protocol::invalid_param(key, "unknown param");
+               }
+             }
+             const auto kind = params.find("kind");
+             if (kind == params.end() || !kind->is_string() || (*kind != "identity" && *kind != "dh")) {
+               co_return protocol::invalid_param("kind", "expected \"identity\" or \"dh\"");
+             }
+             core::ModelOrigin origin;
+             origin.source = "instrument.model.set";
+             origin.installed_utc = utc_now_iso8601();
+             core::InstalledModel model = core::identity_model();
+             const auto dh = params.find("dh");
+             const auto covariance = params.find("covariance");
+             if (*kind == "identity") {
+               if (dh != params.end()) co_return protocol::invalid_param("dh", "kind identity takes no dh");
+               if (covariance != params.end()) {
+                 co_return protocol::invalid_param("covariance", "kind identity takes no covariance");
+               }
+               model.origin = origin;
+             } else {
+               if (dh == params.end()) co_return protocol::invalid_param("dh", "kind dh needs the dh chain");
+               auto chain = core::dh_chain_from_json(*dh);
+               if (auto* error = std::get_if<std::string>(&chain)) co_return protocol::invalid_param("dh", *error);
+               std::optional<core::ParameterCovariance> parameters;
+               if (covariance != params.end()) {
+                 auto parsed = core::parameter_covariance_from_json(*covariance);
+                 if (auto* error = std::get_if<std::string>(&parsed)) {
+                   co_return protocol::invalid_param("covariance", *error);
+                 }
+                 parameters = std::get<core::ParameterCovariance>(std::move(parsed));
+               }
+               model =
+                   core::installed_chain(std::get<geometry::DhModel>(std::move(chain)), origin, std::move(parameters));
+             }
+             if (auto error = store.install(std::move(model))) co_return install_failure(*error);
+             controller.set_instrument_model(store.current());
+             co_return installed_model_json(store);
+           });
 }
 
 }  // namespace tachy::app
