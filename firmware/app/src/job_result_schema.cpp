@@ -73,6 +73,11 @@ std::vector<KindShape> kind_shapes() {
   // calibration_result_json: cross_validation is null without validation samples.
   const json stage_errors =
       s::object({{"estimation", s::any_object()}, {"cross_validation", s::nullable(s::any_object())}});
+  // core/calibration_covariance.hpp; null when there are too few residuals.
+  const json parameter_covariance = s::object({{"parameters", s::array(s::string())},
+                                               {"matrix", matrix()},
+                                               {"sigma0_m", s::number()},
+                                               {"degrees_of_freedom", s::integer_from(1)}});
   const json refinement = s::object({{"parameters", s::integer_from(0)},
                                      {"rank", s::integer_from(0)},
                                      {"unidentifiable", s::array(s::string())},
@@ -82,7 +87,8 @@ std::vector<KindShape> kind_shapes() {
                                      {"status", s::string()},
                                      {"converged", s::boolean()},
                                      {"initial_rms_m", s::number()},
-                                     {"final_rms_m", s::number()}});
+                                     {"final_rms_m", s::number()},
+                                     {"covariance", s::nullable(parameter_covariance)}});
   const json dh_link = s::object(
       {{"alpha", s::number()}, {"a", s::number()}, {"gamma_offset", s::number()}, {"d", s::number()}});
   const json refine_sample = s::object({{"point", numbers()},

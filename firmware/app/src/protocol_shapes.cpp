@@ -121,6 +121,8 @@ json measurement_schema(const s::Members& also_required) {
   s::Members optional{{"point_cad", s::ref(shape::kXyz)},
                       {"job_id", s::integer_from(1)},
                       {"instrument_time_s", s::number()},
+                      {"model_covariance", s::array(s::array(s::number()))},
+                      {"model_sigma_m", s::number()},
                       {"integrity", s::ref(shape::kIntegrity)},
                       {"advice", s::any()}};
   for (const auto& member : also_required) {

@@ -33,8 +33,9 @@ nlohmann::json edm_mode_schema();
 /// An optional param `schema` (null means "not given", PROTOCOL.md §1.2).
 nlohmann::json optional_param(nlohmann::json schema);
 /// instrument_json.hpp's measurement_json, shot_json and measure_json in one
-/// (the shared shape "measurement"): instrument_time_s (a shot), integrity
-/// and advice (instrument.measure) are present where those add them.
+/// (the shared shape "measurement"): instrument_time_s, model_covariance and
+/// model_sigma_m (a shot), integrity and advice (instrument.measure) are
+/// present where those add them.
 /// `also_required` adds members (or makes optional ones required) for a
 /// measurement listed in a larger answer, such as a scan's points.
 nlohmann::json measurement_schema(const protocol::schema::Members& also_required = {});
