@@ -29,12 +29,9 @@ struct KindShape {
 /// journalled shot with its index in the path, a miss with its error, or a
 /// shot whose record the daemon no longer holds in memory.
 json scan_point_schema() {
-  const json measured =
-      measurement_schema({{"index", s::integer_from(0)}, {"instrument_time_s", s::number()}});
-  const json missed = s::object({{"index", s::integer_from(0)},
-                                 {"hz", s::number()},
-                                 {"v", s::number()},
-                                 {"error", s::ref(shape::kJobError)}});
+  const json measured = measurement_schema({{"index", s::integer_from(0)}, {"instrument_time_s", s::number()}});
+  const json missed = s::object(
+      {{"index", s::integer_from(0)}, {"hz", s::number()}, {"v", s::number()}, {"error", s::ref(shape::kJobError)}});
   const json not_in_memory = s::object({{"id", s::integer_from(1)},
                                         {"record_in_memory", s::constant(false)},
                                         {"index", s::integer_from(0)},
@@ -89,8 +86,8 @@ std::vector<KindShape> kind_shapes() {
                                      {"initial_rms_m", s::number()},
                                      {"final_rms_m", s::number()},
                                      {"covariance", s::nullable(parameter_covariance)}});
-  const json dh_link = s::object(
-      {{"alpha", s::number()}, {"a", s::number()}, {"gamma_offset", s::number()}, {"d", s::number()}});
+  const json dh_link =
+      s::object({{"alpha", s::number()}, {"a", s::number()}, {"gamma_offset", s::number()}, {"d", s::number()}});
   const json refine_sample = s::object({{"point", numbers()},
                                         {"point_cad", numbers()},
                                         {"polygon", s::integer_from(0)},
@@ -107,9 +104,7 @@ std::vector<KindShape> kind_shapes() {
   const json measured_plane = s::object({{"inliers", s::integer_from(0)}, {"normal", numbers()}, {"point", numbers()}});
 
   return {
-      {"scan.circle",
-       scan_members({{"center", s::ref(shape::kAngles)}, {"radius_rad", s::number()}}),
-       {}},
+      {"scan.circle", scan_members({{"center", s::ref(shape::kAngles)}, {"radius_rad", s::number()}}), {}},
       {"scan.points",
        scan_members({{"order", s::one_of_strings({"given", "tsp"})}}),
        {{"target_order", counts()}, {"planned_slew_s", s::number()}, {"given_order_slew_s", s::number()}}},
@@ -218,17 +213,16 @@ json job_result_schema() {
   std::vector<json> shapes;
   for (const KindShape& k : kind_shapes()) {
     // Done: every member of the kind.
-    shapes.push_back(s::object(joined(joined(common_members(k.kind, s::constant("done")),
-                                             {{"instrument_time_s", s::number()}}),
-                                      k.members),
-                               joined(k.optional_members, paging)));
+    shapes.push_back(
+        s::object(joined(joined(common_members(k.kind, s::constant("done")), {{"instrument_time_s", s::number()}}),
+                         k.members),
+                  joined(k.optional_members, paging)));
     // Failed or cancelled: the error, and what the job had when it ended (a
     // job cancelled before it started has nothing, not even its time).
-    shapes.push_back(
-        s::object(joined(common_members(k.kind, s::one_of_strings({"failed", "cancelled"})),
-                         {{"error", s::ref(shape::kJobError)}}),
-                  joined(joined(joined(k.members, k.optional_members), paging),
-                         {{"instrument_time_s", s::number()}, {"error_data", s::any_object()}})));
+    shapes.push_back(s::object(joined(common_members(k.kind, s::one_of_strings({"failed", "cancelled"})),
+                                      {{"error", s::ref(shape::kJobError)}}),
+                               joined(joined(joined(k.members, k.optional_members), paging),
+                                      {{"instrument_time_s", s::number()}, {"error_data", s::any_object()}})));
   }
   shapes.push_back(evicted_result_schema());
   return s::described(s::any_of(std::move(shapes)),

@@ -17,7 +17,6 @@ json edm_mode() { return edm_mode_schema(); }
 /// The instrument's own return code of a shot (GeoCOM grc), or null.
 json instrument_code() { return s::nullable(s::object({{"value", s::integer()}, {"name", s::string()}})); }
 
-
 json state_name() { return s::one_of_strings({"idle", "moving", "measuring", "job_running", "stopping", "fault"}); }
 
 json fault() {
