@@ -151,11 +151,26 @@ void check_error(const json& response, int code, const std::string& data_code) {
   CHECK(response["error"]["data"]["code"] == data_code);
 }
 
+/// A TCP connection the daemon admits. Clients a case has just closed free
+/// their slots once the daemon has read their close, which can come after
+/// the next connection: a refusal (too_many_clients, sent before any
+/// request) is retried for a while.
+std::unique_ptr<RawConnection> admitted_tcp_connection() {
+  const auto deadline = std::chrono::steady_clock::now() + kAnswerTimeout;
+  while (true) {
+    auto tcp = RawConnection::open(harness().port());
+    REQUIRE(tcp != nullptr);
+    const auto refusal = tcp->read_line(100ms);
+    if (refusal.status != RawConnection::Status::line || std::chrono::steady_clock::now() > deadline) return tcp;
+    check_error(checked(refusal.line), -32005, "too_many_clients");
+    std::this_thread::sleep_for(50ms);
+  }
+}
+
 /// The daemon still runs and serves a fresh TCP client and a fresh WebSocket client.
 void check_daemon_unaffected() {
   REQUIRE(harness().daemon().running());
-  auto tcp = RawConnection::open(harness().port());
-  REQUIRE(tcp != nullptr);
+  auto tcp = admitted_tcp_connection();
   // One after the other: an immediate method piped behind system.auth may
   // be admitted before the token is checked (PROTOCOL.md §2.2).
   for (const auto& method : {"system.auth", "system.status"}) {
