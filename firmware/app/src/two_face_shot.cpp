@@ -3,6 +3,8 @@
 
 #include "tachy/app/instrument_json.hpp"
 #include "tachy/app/protocol_shapes.hpp"
+#include "tachy/core/integrity.hpp"
+#include "tachy/core/measurement_integrity.hpp"
 #include "tachy/protocol/json_schema.hpp"
 
 namespace tachy::app {
@@ -55,6 +57,11 @@ nlohmann::json two_face_json(const TwoFaceShot& shot) {
                           {"exceeds_tolerance", t.exceeds()}}},
                         {"final_pointing", {{"hz", shot.final_pointing.hz_rad}, {"v", shot.final_pointing.v_rad}}}};
   if (shot.point_cad) out["point_cad"] = xyz(*shot.point_cad);
+  // The mean is only as good as both readings: a flag on either fails it.
+  const std::uint32_t flags = shot.face_one.raw.flags | shot.face_two.raw.flags;
+  const auto integrity = core::measurement_integrity(flags);
+  out["integrity"] = core::integrity_json(integrity);
+  if (!integrity.good()) out["advice"] = core::measurement_advice(flags);
   return out;
 }
 
@@ -86,8 +93,9 @@ nlohmann::json two_face_measurement_schema() {
                     {"instrument_time_s", s::number()},
                     {"face_readings", s::array(s::ref(shape::kMeasurement))},
                     {"face_difference", difference},
-                    {"final_pointing", s::ref(shape::kAngles)}},
-                   {{"point_cad", s::ref(shape::kXyz)}});
+                    {"final_pointing", s::ref(shape::kAngles)},
+                    {"integrity", s::ref(shape::kIntegrity)}},
+                   {{"point_cad", s::ref(shape::kXyz)}, {"advice", s::string()}});
 }
 
 nlohmann::json face_summary_schema() {
